@@ -6,7 +6,7 @@
 //! bitwise identical for any thread count (no atomics, no locks).
 
 use crate::body::BallStore;
-use crate::math::Vec3;
+use crate::math::{Vec3, cross3, dot3};
 use crate::model::{ContactLaw, Hill, Kinematics, LawOut, Linear, LinearPbond};
 use crate::wall::Wall;
 use rayon::prelude::*;
@@ -252,34 +252,143 @@ impl Contacts {
     }
 }
 
+/// Read-only views of the ball columns the ball-ball kernel reads, with reads that skip the
+/// bounds check once a chunk's keys are known to index balls ([`BallView::check`]).
+#[derive(Clone, Copy)]
+pub(crate) struct BallView<'a> {
+    pos: &'a [Vec3],
+    vel: &'a [Vec3],
+    spin: &'a [Vec3],
+    radius: &'a [f64],
+    /// The length of the shortest column: every index below it is valid in all four.
+    len: usize,
+}
+
+impl<'a> BallView<'a> {
+    pub(crate) fn new(b: &'a BallStore) -> Self {
+        let len = b
+            .pos
+            .len()
+            .min(b.vel.len())
+            .min(b.spin.len())
+            .min(b.radius.len());
+        BallView {
+            pos: &b.pos,
+            vel: &b.vel,
+            spin: &b.spin,
+            radius: &b.radius,
+            len,
+        }
+    }
+    /// The keys of a chunk of ball-ball contacts, checked to index balls: panics unless every
+    /// end of `keys` is below the ball count. One vectorisable pass over the keys instead of
+    /// eight bounds checks per contact in the kernels.
+    #[inline(always)]
+    pub(crate) fn check(self, keys: &'a [(u32, u32)]) -> ChunkKeys<'a> {
+        let max = keys.iter().fold(0u32, |m, &(i, j)| m.max(i).max(j));
+        assert!(
+            keys.is_empty() || (max as usize) < self.len,
+            "contact key {max} beyond the {} balls",
+            self.len
+        );
+        ChunkKeys { keys, view: self }
+    }
+}
+
+/// One end of a ball-ball contact: position, velocity, spin, radius.
+pub(crate) type End<'a> = (&'a Vec3, &'a Vec3, &'a Vec3, f64);
+
+/// Contact keys whose ends are known to index the balls of `view` (made only by
+/// [`BallView::check`]), so the kernels read the ends without bounds checks.
+#[derive(Clone, Copy)]
+pub(crate) struct ChunkKeys<'a> {
+    keys: &'a [(u32, u32)],
+    view: BallView<'a>,
+}
+
+impl<'a> ChunkKeys<'a> {
+    /// Number of contacts.
+    #[inline(always)]
+    pub(crate) fn len(&self) -> usize {
+        self.keys.len()
+    }
+    /// Keys `range` (the invariant holds for any part).
+    #[inline(always)]
+    pub(crate) fn part(&self, range: std::ops::Range<usize>) -> ChunkKeys<'a> {
+        ChunkKeys {
+            keys: &self.keys[range],
+            view: self.view,
+        }
+    }
+    /// The two ends of contact `k`.
+    #[inline(always)]
+    #[allow(unsafe_code)]
+    pub(crate) fn ends(&self, k: usize) -> (End<'a>, End<'a>) {
+        let (i, j) = self.keys[k];
+        let (i, j) = (i as usize, j as usize);
+        let v = &self.view;
+        debug_assert!(i < v.len && j < v.len);
+        // SAFETY: a `ChunkKeys` is made only by `BallView::check`, which asserted that both
+        // ends of every key are below `v.len`, the length of the shortest of the four columns;
+        // the columns are borrowed for 'a, so they cannot shrink meanwhile.
+        unsafe {
+            (
+                (
+                    v.pos.get_unchecked(i),
+                    v.vel.get_unchecked(i),
+                    v.spin.get_unchecked(i),
+                    *v.radius.get_unchecked(i),
+                ),
+                (
+                    v.pos.get_unchecked(j),
+                    v.vel.get_unchecked(j),
+                    v.spin.get_unchecked(j),
+                    *v.radius.get_unchecked(j),
+                ),
+            )
+        }
+    }
+}
+
 /// Geometry and relative motion of a ball-ball contact (hill memo Eq. 3-6; the contact point is
 /// centred in the overlap or gap), from the branch vector d = x₂ − x₁, its length and the gap.
+/// Returns the kinematics and the lever arms l₁ = R₁ + g/2, l₂ = R₂ + g/2 (the contact point is
+/// at x₁ + l₁ n̂ = x₂ − l₂ n̂).
+///
+/// With r_c1 = l₁ n̂ and r_c2 = −l₂ n̂ the relative velocity at the contact point,
+/// (v₂ + ω₂ × r_c2) − (v₁ + ω₁ × r_c1), is (v₂ − v₁) − (l₁ ω₁ + l₂ ω₂) × n̂: one cross product.
 #[inline(always)]
-fn kin_ball_ball_from(
-    b: &BallStore,
-    i: usize,
-    j: usize,
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn kin_ball_ball_from(
+    v1: &Vec3,
+    w1: &Vec3,
+    r1: f64,
+    v2: &Vec3,
+    w2: &Vec3,
+    r2: f64,
     d: Vec3,
     dist: f64,
     gap: f64,
     dt: f64,
-) -> (Kinematics, Vec3, Vec3) {
-    let r1 = b.radius[i];
-    let n = if dist > 0.0 { d / dist } else { Vec3::x() };
-    let rc1 = n * (r1 + 0.5 * gap);
-    let rc2 = rc1 - d;
-    let vc1 = b.vel[i] + b.spin[i].cross(&rc1);
-    let vc2 = b.vel[j] + b.spin[j].cross(&rc2);
+) -> (Kinematics, f64, f64) {
+    let n = if dist > 0.0 {
+        d * (1.0 / dist)
+    } else {
+        Vec3::x()
+    };
+    let l1 = r1 + 0.5 * gap;
+    let l2 = r2 + 0.5 * gap;
+    let arm = w1 * l1 + w2 * l2;
     (
         Kinematics {
             n,
             gap,
-            vel: vc2 - vc1,
-            spin: b.spin[j] - b.spin[i],
+            vel: (v2 - v1) - cross3(&arm, &n),
+            spin: w2 - w1,
             dt,
         },
-        rc1,
-        rc2,
+        l1,
+        l2,
     )
 }
 
@@ -333,17 +442,58 @@ pub(crate) struct KernelReport {
 
 /// Hill and linear parallel bond contacts that are bonded are not checked for overlap: grid balls
 /// overlap by construction.
-pub(crate) trait OverlapCheck: ContactLaw {
+pub(crate) trait OverlapCheck: ContactLaw + Sized {
     fn check_overlap(_s: &Self::State) -> bool {
         true
     }
+    /// The force pass over one chunk of ball-ball contacts (`keys`, `st`, `os`, `ws` aligned);
+    /// returns the index in the chunk of the first contact overlapping beyond `ratio` × the
+    /// smaller radius, or `usize::MAX`. The default runs [`scalar_chunk_bb`]; a model may
+    /// override it with a kernel of its own that gives the same bits.
+    #[inline(always)]
+    fn chunk_bb<const ENERGY: bool>(
+        keys: ChunkKeys,
+        st: &mut [Self::State],
+        os: &mut [ContactOut],
+        ws: Option<&mut [[f64; 2]]>,
+        dt: f64,
+        ratio: f64,
+    ) -> usize {
+        scalar_chunk_bb::<Self, ENERGY>(keys, st, os, ws, dt, ratio)
+    }
 }
 impl OverlapCheck for Linear {}
-impl OverlapCheck for Hill {}
+impl OverlapCheck for Hill {
+    #[inline(always)]
+    fn chunk_bb<const ENERGY: bool>(
+        keys: ChunkKeys,
+        st: &mut [Self::State],
+        os: &mut [ContactOut],
+        ws: Option<&mut [[f64; 2]]>,
+        dt: f64,
+        ratio: f64,
+    ) -> usize {
+        if ENERGY {
+            scalar_chunk_bb::<Self, ENERGY>(keys, st, os, ws, dt, ratio)
+        } else {
+            crate::kernel::hill_chunk_bb(keys, st, os, dt, ratio)
+        }
+    }
+}
 impl OverlapCheck for LinearPbond {
     fn check_overlap(s: &Self::State) -> bool {
         s.bond != crate::model::pbond::BondState::Bonded
     }
+}
+
+/// The output of a ball-ball contact: with r_c1 = l₁ n̂ and r_c2 = −l₂ n̂ the moments
+/// r_c1 × (−F) − M and r_c2 × F + M are −l₁ (n̂ × F) − M and −l₂ (n̂ × F) + M.
+#[inline(always)]
+fn write_out_bb(o: &mut ContactOut, lo: &LawOut, n: &Vec3, l1: f64, l2: f64) {
+    let t = cross3(n, &lo.force);
+    o.force = lo.force;
+    o.moment1 = -(t * l1) - lo.moment;
+    o.moment2 = -(t * l2) + lo.moment;
 }
 
 #[inline(always)]
@@ -351,6 +501,44 @@ fn write_out(o: &mut ContactOut, lo: &LawOut, rc1: &Vec3, rc2: &Vec3) {
     o.force = lo.force;
     o.moment1 = rc1.cross(&(-lo.force)) - lo.moment;
     o.moment2 = rc2.cross(&lo.force) + lo.moment;
+}
+
+/// The force pass over one chunk of ball-ball contacts, one contact at a time (see
+/// [`OverlapCheck::chunk_bb`]). `view.check(keys)` must have passed.
+#[inline(always)]
+pub(crate) fn scalar_chunk_bb<L: ContactLaw + OverlapCheck, const ENERGY: bool>(
+    keys: ChunkKeys,
+    st: &mut [L::State],
+    os: &mut [ContactOut],
+    mut ws: Option<&mut [[f64; 2]]>,
+    dt: f64,
+    max_overlap_ratio: f64,
+) -> usize {
+    let mut bad = usize::MAX;
+    let n = keys.len().min(st.len()).min(os.len());
+    for (k, (s, o)) in st[..n].iter_mut().zip(os[..n].iter_mut()).enumerate() {
+        let ((p1, v1, w1, ri), (p2, v2, w2, rj)) = keys.ends(k);
+        let d = p2 - p1;
+        let dist = dot3(&d, &d).sqrt();
+        let gap = dist - ri - rj;
+        if L::open_update(s, gap) {
+            *o = ContactOut::default();
+            if ENERGY && let Some(w) = ws.as_deref_mut() {
+                w[k] = [0.0, 0.0];
+            }
+            continue;
+        }
+        let (kin, l1, l2) = kin_ball_ball_from(v1, w1, ri, v2, w2, rj, d, dist, gap, dt);
+        let lo = L::force::<ENERGY>(s, &kin);
+        write_out_bb(o, &lo, &kin.n, l1, l2);
+        if ENERGY && let Some(w) = ws.as_deref_mut() {
+            w[k] = [lo.slip, lo.dashpot];
+        }
+        if -kin.gap > max_overlap_ratio * ri.min(rj) && L::check_overlap(s) && bad == usize::MAX {
+            bad = k;
+        }
+    }
+    bad
 }
 
 /// The force pass over ball-ball contacts of one model.
@@ -363,38 +551,13 @@ pub(crate) fn forces_ball_ball<L: OverlapCheck, const ENERGY: bool>(
     max_overlap_ratio: f64,
 ) -> KernelReport {
     let keys = &arr.keys;
-    let body = |c0: usize,
-                st: &mut [L::State],
-                os: &mut [ContactOut],
-                mut ws: Option<&mut [[f64; 2]]>| {
-        let mut bad = usize::MAX;
-        for (k, (s, o)) in st.iter_mut().zip(os.iter_mut()).enumerate() {
-            let (i, j) = keys[c0 + k];
-            let (i, j) = (i as usize, j as usize);
-            let (ri, rj) = (balls.radius[i], balls.radius[j]);
-            let d = balls.pos[j] - balls.pos[i];
-            let dist = d.norm();
-            let gap = dist - ri - rj;
-            if L::open_update(s, gap) {
-                *o = ContactOut::default();
-                if ENERGY && let Some(w) = ws.as_deref_mut() {
-                    w[k] = [0.0, 0.0];
-                }
-                continue;
-            }
-            let (kin, rc1, rc2) = kin_ball_ball_from(balls, i, j, d, dist, gap, dt);
-            let lo = L::force::<ENERGY>(s, &kin);
-            write_out(o, &lo, &rc1, &rc2);
-            if ENERGY && let Some(w) = ws.as_deref_mut() {
-                w[k] = [lo.slip, lo.dashpot];
-            }
-            if -kin.gap > max_overlap_ratio * ri.min(rj) && L::check_overlap(s) && bad == usize::MAX
-            {
-                bad = c0 + k;
-            }
-        }
-        bad
-    };
+    let view = BallView::new(balls);
+    let body =
+        |c0: usize, st: &mut [L::State], os: &mut [ContactOut], ws: Option<&mut [[f64; 2]]>| {
+            let ks = view.check(&keys[c0..c0 + st.len()]);
+            let bad = L::chunk_bb::<ENERGY>(ks, st, os, ws, dt, max_overlap_ratio);
+            if bad == usize::MAX { bad } else { c0 + bad }
+        };
     let first = if ENERGY {
         arr.state
             .par_chunks_mut(CHUNK)
@@ -532,9 +695,11 @@ fn stiff_row(st: &crate::model::Stiffness, n: &Vec3, l1: f64, l2: f64) -> StiffR
 /// it is end 2 — each in the fixed array order.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Csr {
-    pub start: Vec<u32>,
-    pub split: Vec<u32>,
-    pub entries: Vec<u32>,
+    start: Vec<u32>,
+    split: Vec<u32>,
+    entries: Vec<u32>,
+    /// The number of contacts it was built for: every entry is below it.
+    contacts: usize,
 }
 
 impl Csr {
@@ -575,27 +740,43 @@ impl Csr {
             start,
             split,
             entries,
+            contacts: g as usize,
         }
+    }
+
+    /// The contacts of body `b`: (those where it is end 1, those where it is end 2).
+    #[inline(always)]
+    pub(crate) fn of(&self, b: usize) -> (&[u32], &[u32]) {
+        let (s, mid, e) = (
+            self.start[b] as usize,
+            self.split[b] as usize,
+            self.start[b + 1] as usize,
+        );
+        (&self.entries[s..mid], &self.entries[mid..e])
     }
 }
 
 /// The contact force and moment on ball `b`: its CSR entries summed in their fixed order.
 #[inline(always)]
+#[allow(unsafe_code)]
 pub(crate) fn gather_one(csr: &Csr, out: &[ContactOut], b: usize) -> (Vec3, Vec3) {
-    let (s, mid, e) = (
-        csr.start[b] as usize,
-        csr.split[b] as usize,
-        csr.start[b + 1] as usize,
+    assert!(
+        out.len() >= csr.contacts,
+        "contact outputs and CSR out of step"
     );
+    let (as_end1, as_end2) = csr.of(b);
     let mut fa = Vec3::zeros();
     let mut ma = Vec3::zeros();
-    for &en in &csr.entries[s..mid] {
-        let o = &out[en as usize];
+    for &en in as_end1 {
+        // SAFETY: `Csr::build` writes only entries below `csr.contacts` (its fields are private
+        // to this module and never changed afterwards), and `out` holds at least that many.
+        let o = unsafe { out.get_unchecked(en as usize) };
         fa -= o.force;
         ma += o.moment1;
     }
-    for &en in &csr.entries[mid..e] {
-        let o = &out[en as usize];
+    for &en in as_end2 {
+        // SAFETY: as above.
+        let o = unsafe { out.get_unchecked(en as usize) };
         fa += o.force;
         ma += o.moment2;
     }

@@ -24,7 +24,7 @@
 //! let c = m.contact_between(bottom, top).unwrap().unwrap();
 //! assert!((c.get("normal_force").unwrap() / -1.8221e4 - 1.0).abs() < 1e-4);
 //! ```
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod body;
@@ -34,6 +34,7 @@ mod detect;
 pub mod error;
 pub mod generate;
 pub mod history;
+mod kernel;
 pub mod math;
 pub mod measure;
 pub mod model;

@@ -25,17 +25,35 @@ pub fn arr(v: &Vec3) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
+/// a · b, summed as (a_x b_x + a_y b_y) + a_z b_z. Spelled out (not nalgebra's `dot`) so that the
+/// hill kernel's four-lane path ([`crate::kernel`]) performs the very same operations and gives
+/// the very same bits.
+#[inline(always)]
+pub fn dot3(a: &Vec3, b: &Vec3) -> f64 {
+    a.x * b.x + a.y * b.y + a.z * b.z
+}
+
+/// a × b, spelled out for the same reason as [`dot3`].
+#[inline(always)]
+pub fn cross3(a: &Vec3, b: &Vec3) -> Vec3 {
+    Vec3::new(
+        a.y * b.z - a.z * b.y,
+        a.z * b.x - a.x * b.z,
+        a.x * b.y - a.y * b.x,
+    )
+}
+
 /// Removes the component of `f` along the unit vector `n` and rescales the remainder to the
 /// magnitude `f` had, so a tangential history vector follows a rotating contact plane without
 /// gaining or losing magnitude.
 #[inline(always)]
 pub fn rotate_into_plane(f: &Vec3, n: &Vec3) -> Vec3 {
-    let mag2 = f.norm_squared();
+    let mag2 = dot3(f, f);
     if mag2 == 0.0 {
         return *f;
     }
-    let t = f - n * f.dot(n);
-    let t2 = t.norm_squared();
+    let t = f - n * dot3(f, n);
+    let t2 = dot3(&t, &t);
     if t2 == 0.0 {
         return Vec3::zeros();
     }

@@ -1602,17 +1602,13 @@ impl Model {
             .for_each(|(ci, (ts, rs))| {
                 for (k, (t, r)) in ts.iter_mut().zip(rs.iter_mut()).enumerate() {
                     let b = ci * CHUNK + k;
-                    let (s, mid, e) = (
-                        csr.start[b] as usize,
-                        csr.split[b] as usize,
-                        csr.start[b + 1] as usize,
-                    );
-                    for &g in &csr.entries[s..mid] {
+                    let (as_end1, as_end2) = csr.of(b);
+                    for &g in as_end1 {
                         let x = row(g as usize);
                         *t += x.trans;
                         *r += x.rot1;
                     }
-                    for &g in &csr.entries[mid..e] {
+                    for &g in as_end2 {
                         let x = row(g as usize);
                         *t += x.trans;
                         *r += x.rot2;
@@ -1893,13 +1889,9 @@ struct IntegrateReport {
 
 #[inline(always)]
 fn sgn(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+    // 1, −1 or 0 (also for NaN), without branches: the law of motion takes it for every
+    // component of every ball.
+    ((x > 0.0) as i32 - (x < 0.0) as i32) as f64
 }
 
 /// A sum over `0..n` with fixed chunking: the same result for any thread count.

@@ -12,7 +12,7 @@
 
 use super::{ContactLaw, Kinematics, LawOut, PairInfo, Stiffness, dashpot_factor};
 use crate::error::{Error, Result, check_non_negative, check_poisson, check_positive, check_range};
-use crate::math::{Vec3, rotate_into_plane};
+use crate::math::{Vec3, dot3, rotate_into_plane};
 use serde::{Deserialize, Serialize};
 
 /// Moisture state M of a hill contact (Table 4).
@@ -163,6 +163,23 @@ impl HillState {
             0.0
         }
     }
+    /// Step 1 of the force update (Eq. 12): the moisture force F^m at gap `g`; a wet contact
+    /// whose gap exceeds 2 s_cr ruptures (the state becomes [`Moisture::Ruptured`]).
+    #[inline(always)]
+    pub(crate) fn moisture_step(&mut self, g: f64) -> f64 {
+        let mut f_m = 0.0;
+        if self.moisture == Moisture::Wet {
+            let f_max = self.max_moisture_force();
+            if g < 0.0 {
+                f_m = f_max;
+            } else if g <= 2.0 * self.r_o {
+                f_m = f_max * (-g / (2.0 * self.r_o)).exp();
+            } else {
+                self.moisture = Moisture::Ruptured;
+            }
+        }
+        f_m
+    }
     fn update_damping(&mut self) {
         self.eta_n = self.damping_constant * (self.m_e * self.kn_coef).sqrt();
         self.eta_s = self.damping_constant * (self.m_e * self.ks_coef).sqrt();
@@ -250,18 +267,7 @@ impl ContactLaw for Hill {
     #[inline(always)]
     fn force<const ENERGY: bool>(s: &mut HillState, k: &Kinematics) -> LawOut {
         let g = k.gap;
-        // Step 1, Eq. 12: the moisture force, and rupture of the liquid bridge beyond 2 s_cr.
-        let mut f_m = 0.0;
-        if s.moisture == Moisture::Wet {
-            let f_max = s.max_moisture_force();
-            if g < 0.0 {
-                f_m = f_max;
-            } else if g <= 2.0 * s.r_o {
-                f_m = f_max * (-g / (2.0 * s.r_o)).exp();
-            } else {
-                s.moisture = Moisture::Ruptured;
-            }
-        }
+        let f_m = s.moisture_step(g);
         let d = -g;
         s.overlap = d;
         let n = k.n;
@@ -272,7 +278,7 @@ impl ContactLaw for Hill {
             out.force = -n * f_m;
             return out;
         }
-        let vn = k.vel.dot(&n); // δ̇_n > 0 opening; δ̇_o = −δ̇_n
+        let vn = dot3(&k.vel, &n); // δ̇_n > 0 opening; δ̇_o = −δ̇_n
         let vs = k.vel - n * vn;
         let sd = d.sqrt();
         let qd = sd.sqrt();
@@ -285,7 +291,7 @@ impl ContactLaw for Hill {
         let ks_t = s.ks_coef * sd;
         let fs_h0 = rotate_into_plane(&s.fs_h, &n);
         let trial = fs_h0 - vs * (ks_t * k.dt);
-        let tm2 = trial.norm_squared();
+        let tm2 = dot3(&trial, &trial);
         let mut spring_slip = 0.0;
         let fs_h = if tm2 <= cap * cap {
             trial
@@ -299,7 +305,7 @@ impl ContactLaw for Hill {
         // Eq. 17-18: add the shear dashpot, keep the total in the no-slip region.
         let fs_d = -vs * (s.eta_s * qd);
         let total = fs_h + fs_d;
-        let t2 = total.norm_squared();
+        let t2 = dot3(&total, &total);
         let capped = t2 > cap * cap;
         let fs = if capped {
             total * (cap / t2.sqrt())
