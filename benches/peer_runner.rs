@@ -484,6 +484,7 @@ fn run(a: &Args) -> Result<(), String> {
     let ke0 = translational_ke(&m);
     let mem_settled = rss_now_and_peak();
     let cpu0 = cpu_seconds();
+    let rebuilds0 = m.rebuild_count();
     let t1 = Instant::now();
     m.cycle(a.steps).map_err(|e| format!("timed run: {e}"))?;
     let wall = t1.elapsed().as_secs_f64();
@@ -507,7 +508,7 @@ after_timed={} | heap by capacity: ball columns {} B, hill contact arrays {} B (
     println!(
         "RESULT pavegrid threads={} N={n} steps={} settle={} dt={:e} wall={wall:.3} cpu={cpu:.3} wall_per_step={:.4e} \
 particle_steps_per_s={:.4e} Z_pp_start={z0:.3} Z_pp_end={z1:.3} wall_contacts_end={pw1} tracked_pairs_end={tracked} KE_start={ke0:.6e} KE_end={ke1:.6e} \
-peak_rss_kB={} os_threads={} setup_s={setup:.3}",
+peak_rss_kB={} os_threads={} setup_s={setup:.3} rebuilds={}",
         a.threads,
         a.steps,
         a.settle,
@@ -516,6 +517,7 @@ peak_rss_kB={} os_threads={} setup_s={setup:.3}",
         n as f64 * a.steps as f64 / wall,
         peak_rss_kb().map_or("nan".into(), |v| v.to_string()),
         os_threads().map_or("nan".into(), |v| v.to_string()),
+        m.rebuild_count() - rebuilds0,
     );
     Ok(())
 }

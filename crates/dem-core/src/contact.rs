@@ -579,7 +579,24 @@ pub(crate) fn forces_ball_ball<L: OverlapCheck, const ENERGY: bool>(
     }
 }
 
-/// The force pass over ball-wall contacts of one model (sequential: these arrays are small).
+/// Ball-wall contacts per parallel chunk (fixed, so the per-chunk wall sums, added in chunk
+/// order, do not depend on the thread count). Smaller than [`CHUNK`]: these arrays hold a few
+/// thousand contacts at most, and a sequential pass over them would cap the speedup.
+pub(crate) const WALL_CHUNK: usize = 256;
+
+impl WallAcc {
+    fn add(&mut self, o: &WallAcc) {
+        self.force += o.force;
+        self.normal_force += o.normal_force;
+        self.kn += o.kn;
+        self.contacts += o.contacts;
+        self.power += o.power;
+    }
+}
+
+/// The force pass over ball-wall contacts of one model, in parallel chunks of [`WALL_CHUNK`];
+/// each chunk sums its wall loads, and the chunk sums are added to `loads` in chunk order.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn forces_ball_wall<L: OverlapCheck, const ENERGY: bool>(
     arr: &mut ContactArray<L>,
     balls: &BallStore,
@@ -590,55 +607,93 @@ pub(crate) fn forces_ball_wall<L: OverlapCheck, const ENERGY: bool>(
     loads: &mut [WallAcc],
     max_overlap_ratio: f64,
 ) -> KernelReport {
-    let mut rep = KernelReport::default();
-    for c in 0..arr.keys.len() {
-        let (i, w) = arr.keys[c];
-        let (i, wu) = (i as usize, w as usize);
-        let s = &mut arr.state[c];
-        let Some((kin, rc1, wall_vel)) = kin_ball_wall(balls, i, &walls[wu], dt) else {
-            // Beyond the wall's extent: wide open (a wet bridge ruptures).
-            let far = Kinematics {
-                n: Vec3::x(),
-                gap: f64::INFINITY,
-                vel: Vec3::zeros(),
-                spin: Vec3::zeros(),
-                dt,
+    let n = arr.keys.len();
+    let nw = walls.len();
+    if n == 0 || nw == 0 {
+        return KernelReport::default();
+    }
+    let keys = &arr.keys;
+    let mut partial = vec![WallAcc::default(); n.div_ceil(WALL_CHUNK) * nw];
+    let body = |c0: usize,
+                st: &mut [L::State],
+                os: &mut [ContactOut],
+                mut ws: Option<&mut [[f64; 2]]>,
+                acc: &mut [WallAcc]|
+     -> usize {
+        let mut bad = usize::MAX;
+        for (k, (s, o)) in st.iter_mut().zip(os.iter_mut()).enumerate() {
+            let (i, wu) = (keys[c0 + k].0 as usize, keys[c0 + k].1 as usize);
+            let Some((kin, rc1, wall_vel)) = kin_ball_wall(balls, i, &walls[wu], dt) else {
+                // Beyond the wall's extent: wide open (a wet bridge ruptures).
+                let far = Kinematics {
+                    n: Vec3::x(),
+                    gap: f64::INFINITY,
+                    vel: Vec3::zeros(),
+                    spin: Vec3::zeros(),
+                    dt,
+                };
+                let lo = L::force::<ENERGY>(s, &far);
+                write_out(o, &lo, &Vec3::zeros(), &Vec3::zeros());
+                if ENERGY && let Some(w) = ws.as_deref_mut() {
+                    w[k] = [0.0, 0.0];
+                }
+                continue;
             };
-            let lo = L::force::<ENERGY>(s, &far);
-            write_out(&mut out[c], &lo, &Vec3::zeros(), &Vec3::zeros());
-            if ENERGY {
-                work[c] = [0.0, 0.0];
+            if L::open_update(s, kin.gap) {
+                *o = ContactOut::default();
+                if ENERGY && let Some(w) = ws.as_deref_mut() {
+                    w[k] = [0.0, 0.0];
+                }
+                continue;
             }
-            continue;
-        };
-        if L::open_update(s, kin.gap) {
-            out[c] = ContactOut::default();
-            if ENERGY {
-                work[c] = [0.0, 0.0];
+            let lo = L::force::<ENERGY>(s, &kin);
+            write_out(o, &lo, &rc1, &Vec3::zeros());
+            if ENERGY && let Some(w) = ws.as_deref_mut() {
+                w[k] = [lo.slip, lo.dashpot];
             }
-            continue;
+            let a = &mut acc[wu];
+            a.force += lo.force;
+            a.normal_force += lo.force.dot(&kin.n);
+            a.power += lo.force.dot(&wall_vel);
+            if L::active(s) {
+                a.kn += L::stiffness(s).kn;
+                a.contacts += 1;
+            }
+            if -kin.gap > max_overlap_ratio * balls.radius[i]
+                && L::check_overlap(s)
+                && bad == usize::MAX
+            {
+                bad = c0 + k;
+            }
         }
-        let lo = L::force::<ENERGY>(s, &kin);
-        write_out(&mut out[c], &lo, &rc1, &Vec3::zeros());
-        if ENERGY {
-            work[c] = [lo.slip, lo.dashpot];
-        }
-        let acc = &mut loads[wu];
-        acc.force += lo.force;
-        acc.normal_force += lo.force.dot(&kin.n);
-        acc.power += lo.force.dot(&wall_vel);
-        if L::active(s) {
-            acc.kn += L::stiffness(s).kn;
-            acc.contacts += 1;
-        }
-        if -kin.gap > max_overlap_ratio * balls.radius[i]
-            && L::check_overlap(s)
-            && rep.first_overlap.is_none()
-        {
-            rep.first_overlap = Some(c);
+        bad
+    };
+    let first = if ENERGY {
+        arr.state
+            .par_chunks_mut(WALL_CHUNK)
+            .zip(out.par_chunks_mut(WALL_CHUNK))
+            .zip(work.par_chunks_mut(WALL_CHUNK))
+            .zip(partial.par_chunks_mut(nw))
+            .enumerate()
+            .map(|(ci, (((st, os), ws), acc))| body(ci * WALL_CHUNK, st, os, Some(ws), acc))
+            .min()
+    } else {
+        arr.state
+            .par_chunks_mut(WALL_CHUNK)
+            .zip(out.par_chunks_mut(WALL_CHUNK))
+            .zip(partial.par_chunks_mut(nw))
+            .enumerate()
+            .map(|(ci, ((st, os), acc))| body(ci * WALL_CHUNK, st, os, None, acc))
+            .min()
+    };
+    for chunk in partial.chunks(nw) {
+        for (l, p) in loads.iter_mut().zip(chunk) {
+            l.add(p);
         }
     }
-    rep
+    KernelReport {
+        first_overlap: first.filter(|&b| b != usize::MAX),
+    }
 }
 
 /// The stiffness row of ball-ball contact `c` (Eq. 19-21 for hill; PFC's diagonal estimate).

@@ -1,181 +1,26 @@
-//! The hill model's ball-ball force kernel, four contacts at a time.
+//! The hill model's ball-ball force kernel, four contacts at a time (AVX2).
 //!
 //! The hot loop of a dry granular run is the hill law over ball-ball contacts. One contact at a
-//! time it is a chain of scalar operations on 3-vectors (two-lane SSE at best, with shuffles);
-//! here four contacts run side by side, one contact per lane, so every arithmetic instruction
-//! does four contacts' work. The lanes perform exactly the operations of the scalar path
+//! time it is a chain of scalar operations on 3-vectors; here four contacts run side by side in
+//! the four lanes of AVX2 registers, so every arithmetic instruction does four contacts' work.
+//! The lanes perform exactly the operations of the scalar path
 //! ([`crate::contact::scalar_chunk_bb`] with [`Hill::force`]) in the same order — branches
-//! become selects, both sides computed — so the results are the same bits (checked by this
-//! module's tests on random contacts, and by the determinism tests end to end).
+//! become blends, both sides computed — so the results are the same bits (checked by this
+//! module's tests on random contacts, and by the determinism tests end to end). No fused
+//! multiply-add is used.
 //!
-//! Only what is branch-heavy and rare stays scalar, per lane: the moisture step (Eq. 12: the
-//! liquid-bridge force and rupture, only for wet contacts) and the tail of a chunk that does not
-//! fill four lanes. Energy tracking runs the scalar path.
-//!
-//! On x86-64 machines with AVX2 the same code is also compiled with AVX2 enabled (four-lane
-//! vectors instead of two) and chosen at run time; AVX2 changes the instruction encoding, not
-//! the arithmetic (no fused multiply-add is used), so every machine gets the same bits.
+//! A first scalar pass over the chunk takes the open dry contacts (about 40 % of a dense
+//! packing's tracked pairs) on the fast path at once and queues the others, which then run four
+//! at a time, so no lane idles. The moisture step (Eq. 12, only for wet contacts) runs per lane;
+//! the slip divisions run only when some lane slides. Machines without AVX2, and energy
+//! tracking, run the scalar path.
 
 // `!(a <= b)` is kept where the scalar path has it: it differs from `a > b` for NaN, and the
-// lanes must give the scalar path's bits even then. Lane loops index several arrays at once.
-#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+// lanes must give the scalar path's bits even then.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use crate::contact::{ChunkKeys, ContactOut, scalar_chunk_bb};
-use crate::math::Vec3;
-use crate::model::{Hill, HillState, Moisture};
-
-/// Lanes per group.
-const W: usize = 4;
-type V = [f64; W];
-
-#[inline(always)]
-fn map2(a: V, b: V, f: impl Fn(f64, f64) -> f64) -> V {
-    let mut r = [0.0; W];
-    for l in 0..W {
-        r[l] = f(a[l], b[l]);
-    }
-    r
-}
-#[inline(always)]
-fn add(a: V, b: V) -> V {
-    map2(a, b, |x, y| x + y)
-}
-#[inline(always)]
-fn sub(a: V, b: V) -> V {
-    map2(a, b, |x, y| x - y)
-}
-#[inline(always)]
-fn mul(a: V, b: V) -> V {
-    map2(a, b, |x, y| x * y)
-}
-#[inline(always)]
-fn div(a: V, b: V) -> V {
-    map2(a, b, |x, y| x / y)
-}
-#[inline(always)]
-fn neg(a: V) -> V {
-    a.map(|x| -x)
-}
-#[inline(always)]
-fn sqrt(a: V) -> V {
-    a.map(f64::sqrt)
-}
-#[inline(always)]
-fn splat(x: f64) -> V {
-    [x; W]
-}
-/// Lane masks.
-type M = [bool; W];
-/// Per lane `if m { a } else { b }`.
-#[inline(always)]
-fn select(m: M, a: V, b: V) -> V {
-    let mut r = [0.0; W];
-    for l in 0..W {
-        r[l] = if m[l] { a[l] } else { b[l] };
-    }
-    r
-}
-#[inline(always)]
-fn cmp(a: V, b: V, f: impl Fn(f64, f64) -> bool) -> M {
-    let mut r = [false; W];
-    for l in 0..W {
-        r[l] = f(a[l], b[l]);
-    }
-    r
-}
-
-/// Four 3-vectors, one per lane.
-#[derive(Clone, Copy)]
-struct V3 {
-    x: V,
-    y: V,
-    z: V,
-}
-
-impl V3 {
-    const ZERO: V3 = V3 {
-        x: [0.0; W],
-        y: [0.0; W],
-        z: [0.0; W],
-    };
-    #[inline(always)]
-    fn add(self, o: V3) -> V3 {
-        V3 {
-            x: add(self.x, o.x),
-            y: add(self.y, o.y),
-            z: add(self.z, o.z),
-        }
-    }
-    #[inline(always)]
-    fn sub(self, o: V3) -> V3 {
-        V3 {
-            x: sub(self.x, o.x),
-            y: sub(self.y, o.y),
-            z: sub(self.z, o.z),
-        }
-    }
-    #[inline(always)]
-    fn scale(self, s: V) -> V3 {
-        V3 {
-            x: mul(self.x, s),
-            y: mul(self.y, s),
-            z: mul(self.z, s),
-        }
-    }
-    #[inline(always)]
-    fn neg(self) -> V3 {
-        V3 {
-            x: neg(self.x),
-            y: neg(self.y),
-            z: neg(self.z),
-        }
-    }
-    /// [`crate::math::dot3`] per lane.
-    #[inline(always)]
-    fn dot(self, o: V3) -> V {
-        add(add(mul(self.x, o.x), mul(self.y, o.y)), mul(self.z, o.z))
-    }
-    /// [`crate::math::cross3`] per lane.
-    #[inline(always)]
-    fn cross(self, o: V3) -> V3 {
-        V3 {
-            x: sub(mul(self.y, o.z), mul(self.z, o.y)),
-            y: sub(mul(self.z, o.x), mul(self.x, o.z)),
-            z: sub(mul(self.x, o.y), mul(self.y, o.x)),
-        }
-    }
-    #[inline(always)]
-    fn select(m: M, a: V3, b: V3) -> V3 {
-        V3 {
-            x: select(m, a.x, b.x),
-            y: select(m, a.y, b.y),
-            z: select(m, a.z, b.z),
-        }
-    }
-    #[inline(always)]
-    fn set(&mut self, l: usize, v: &Vec3) {
-        self.x[l] = v.x;
-        self.y[l] = v.y;
-        self.z[l] = v.z;
-    }
-    #[inline(always)]
-    fn get(&self, l: usize) -> Vec3 {
-        Vec3::new(self.x[l], self.y[l], self.z[l])
-    }
-}
-
-/// [`crate::math::rotate_into_plane`] per lane.
-#[inline(always)]
-fn rotate_into_plane(f: V3, n: V3) -> V3 {
-    let mag2 = f.dot(f);
-    let t = f.sub(n.scale(f.dot(n)));
-    let t2 = t.dot(t);
-    let scaled = t.scale(sqrt(div(mag2, t2)));
-    let zero = splat(0.0);
-    let r = V3::select(cmp(t2, mag2, |a, b| a == b), t, scaled);
-    let r = V3::select(cmp(t2, zero, |a, b| a == b), V3::ZERO, r);
-    V3::select(cmp(mag2, zero, |a, b| a == b), f, r)
-}
+use crate::model::{Hill, HillState};
 
 /// The hill force pass over one chunk of ball-ball contacts (no energy tracking); the same
 /// contract and the same bits as [`scalar_chunk_bb`] for [`Hill`].
@@ -191,186 +36,350 @@ pub(crate) fn hill_chunk_bb(
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
             #[allow(unsafe_code)]
-            return unsafe { hill_chunk_bb_avx2(keys, st, os, dt, ratio) };
+            return unsafe { avx2::chunk(keys, st, os, dt, ratio) };
         }
     }
-    hill_chunk_bb_impl(keys, st, os, dt, ratio)
+    scalar_chunk_bb::<Hill, false>(keys, st, os, None, dt, ratio)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[allow(unsafe_code)]
-unsafe fn hill_chunk_bb_avx2(
-    keys: ChunkKeys,
-    st: &mut [HillState],
-    os: &mut [ContactOut],
-    dt: f64,
-    ratio: f64,
-) -> usize {
-    hill_chunk_bb_impl(keys, st, os, dt, ratio)
-}
+mod avx2 {
+    use super::*;
+    use crate::math::{Vec3, dot3};
+    use crate::model::Moisture;
+    use std::arch::x86_64::*;
 
-#[inline(always)]
-fn hill_chunk_bb_impl(
-    keys: ChunkKeys,
-    st: &mut [HillState],
-    os: &mut [ContactOut],
-    dt: f64,
-    ratio: f64,
-) -> usize {
-    let n = st.len().min(os.len()).min(keys.len());
-    let full = n - n % W;
-    let mut bad = usize::MAX;
-    for g in (0..full).step_by(W) {
-        let b = group(
-            keys.part(g..g + W),
-            &mut st[g..g + W],
-            &mut os[g..g + W],
-            dt,
-            ratio,
-        );
-        if bad == usize::MAX && b != usize::MAX {
-            bad = g + b;
-        }
-    }
-    let b = scalar_chunk_bb::<Hill, false>(
-        keys.part(full..n),
-        &mut st[full..n],
-        &mut os[full..n],
-        None,
-        dt,
-        ratio,
-    );
-    if bad == usize::MAX && b != usize::MAX {
-        bad = full + b;
-    }
-    bad
-}
+    const W: usize = 4;
+    type F = __m256d;
 
-/// Four consecutive contacts: `keys`, `st` and `os` hold exactly [`W`] items. Returns the
-/// first lane whose overlap is too large, or `usize::MAX`.
-#[inline(always)]
-fn group(
-    keys: ChunkKeys,
-    st: &mut [HillState],
-    os: &mut [ContactOut],
-    dt: f64,
-    ratio: f64,
-) -> usize {
-    // Gather the two ends and the states into lanes.
-    let (mut r1, mut r2) = ([0.0; W], [0.0; W]);
-    let (mut p1, mut p2, mut v1, mut v2, mut w1, mut w2) =
-        (V3::ZERO, V3::ZERO, V3::ZERO, V3::ZERO, V3::ZERO, V3::ZERO);
-    let (mut kn, mut ks, mut eta_n, mut eta_s, mut mu, mut old) =
-        ([0.0; W], [0.0; W], [0.0; W], [0.0; W], [0.0; W], [0.0; W]);
-    let mut fs_old = V3::ZERO;
-    let mut wet = [false; W];
-    for l in 0..W {
-        let ((a1, b1, c1, ra), (a2, b2, c2, rb)) = keys.ends(l);
-        p1.set(l, a1);
-        v1.set(l, b1);
-        w1.set(l, c1);
-        p2.set(l, a2);
-        v2.set(l, b2);
-        w2.set(l, c2);
-        r1[l] = ra;
-        r2[l] = rb;
-        let s = &st[l];
-        kn[l] = s.kn_coef;
-        ks[l] = s.ks_coef;
-        eta_n[l] = s.eta_n;
-        eta_s[l] = s.eta_s;
-        mu[l] = s.friction;
-        old[l] = s.overlap;
-        fs_old.set(l, &s.fs_h);
-        wet[l] = s.moisture == Moisture::Wet;
+    /// Four 3-vectors, one per lane.
+    #[derive(Clone, Copy)]
+    struct V3 {
+        x: F,
+        y: F,
+        z: F,
     }
-    // Geometry (contact::scalar_chunk_bb and contact::kin_ball_ball_from).
-    let d = p2.sub(p1);
-    let dist = sqrt(d.dot(d));
-    let gap = sub(sub(dist, r1), r2);
-    let zero = splat(0.0);
-    // Hill::open_update: dry (or ruptured) and open.
-    let mut open = cmp(gap, zero, |g, _| !(g <= 0.0));
-    for l in 0..W {
-        open[l] &= !wet[l];
+
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn lanes(a: [f64; W]) -> F {
+        _mm256_set_pd(a[3], a[2], a[1], a[0])
     }
-    let inv = div(splat(1.0), dist);
-    let nd = d.scale(inv);
-    let dist_pos = cmp(dist, zero, |a, b| a > b);
-    let xhat = V3 {
-        x: splat(1.0),
-        y: zero,
-        z: zero,
-    };
-    let nrm = V3::select(dist_pos, nd, xhat);
-    let half_gap = mul(splat(0.5), gap);
-    let l1 = add(r1, half_gap);
-    let l2 = add(r2, half_gap);
-    let arm = w1.scale(l1).add(w2.scale(l2));
-    let vel = v2.sub(v1).sub(arm.cross(nrm));
-    // Step 1 (Eq. 12), per lane and only for wet contacts: the moisture force and rupture.
-    let mut f_m = [0.0; W];
-    for l in 0..W {
-        if wet[l] {
-            f_m[l] = st[l].moisture_step(gap[l]);
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    #[allow(unsafe_code)]
+    fn arr(v: F) -> [f64; W] {
+        // SAFETY: __m256d and [f64; 4] have the same size, and every bit pattern is valid for
+        // both.
+        unsafe { std::mem::transmute::<F, [f64; W]>(v) }
+    }
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn splat(x: f64) -> F {
+        _mm256_set1_pd(x)
+    }
+    /// −a (flips the sign bit, as scalar negation does).
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn neg(a: F) -> F {
+        _mm256_xor_pd(a, _mm256_set1_pd(-0.0))
+    }
+    /// Per lane `if m { a } else { b }` (m: all-ones or all-zeros lanes from a comparison).
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn select(m: F, a: F, b: F) -> F {
+        _mm256_blendv_pd(b, a, m)
+    }
+
+    impl V3 {
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        fn zero() -> V3 {
+            let z = _mm256_setzero_pd();
+            V3 { x: z, y: z, z }
         }
-    }
-    // Hill::force, Eq. 13-18.
-    let dov = neg(gap);
-    let closed = cmp(dov, zero, |a, b| !(a <= b));
-    let vn = vel.dot(nrm);
-    let vs = vel.sub(nrm.scale(vn));
-    let sd = sqrt(dov);
-    let qd = sqrt(sd);
-    let fn_d = mul(mul(eta_n, qd), vn);
-    let fn_s = add(mul(mul(neg(kn), dov), sd), fn_d);
-    let cap = map2(neg(mu), fn_s, |a, b| (a * b).max(0.0));
-    let ks_t = mul(ks, sd);
-    let fs_h0 = rotate_into_plane(fs_old, nrm);
-    let trial = fs_h0.sub(vs.scale(mul(ks_t, splat(dt))));
-    let tm2 = trial.dot(trial);
-    let cap2 = mul(cap, cap);
-    let stick = cmp(tm2, cap2, |a, b| a <= b);
-    let fs_h = V3::select(stick, trial, trial.scale(div(cap, sqrt(tm2))));
-    let fs_d = vs.neg().scale(mul(eta_s, qd));
-    let total = fs_h.add(fs_d);
-    let t2 = total.dot(total);
-    let capped = cmp(t2, cap2, |a, b| a > b);
-    let fs = V3::select(capped, total.scale(div(cap, sqrt(t2))), total);
-    let f_closed = nrm.neg().scale(add(fn_s, f_m)).add(fs);
-    // δ_o ≤ 0 (a wet contact, open): the bridge force alone, shear history cleared.
-    let f_open = nrm.neg().scale(f_m);
-    let force = V3::select(closed, f_closed, f_open);
-    let fs_new = V3::select(closed, fs_h, V3::ZERO);
-    // contact::write_out_bb with a zero contact moment.
-    let t = nrm.cross(force);
-    let m1 = t.scale(l1).neg().sub(V3::ZERO);
-    let m2 = t.scale(l2).neg().add(V3::ZERO);
-    // Write back: the fast path (open and dry) or the full update.
-    let min_r = map2(r1, r2, f64::min);
-    let mut bad = usize::MAX;
-    for l in 0..W {
-        let s = &mut st[l];
-        let o = &mut os[l];
-        if open[l] {
-            if old[l] > 0.0 {
-                s.fs_h = Vec3::zeros();
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        fn gather(v: [&Vec3; W]) -> V3 {
+            V3 {
+                x: _mm256_set_pd(v[3].x, v[2].x, v[1].x, v[0].x),
+                y: _mm256_set_pd(v[3].y, v[2].y, v[1].y, v[0].y),
+                z: _mm256_set_pd(v[3].z, v[2].z, v[1].z, v[0].z),
             }
-            s.overlap = -gap[l];
-            *o = ContactOut::default();
-            continue;
         }
-        s.overlap = dov[l];
-        s.fs_h = fs_new.get(l);
-        o.force = force.get(l);
-        o.moment1 = m1.get(l);
-        o.moment2 = m2.get(l);
-        if bad == usize::MAX && -gap[l] > ratio * min_r[l] {
-            bad = l;
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        fn add(self, o: V3) -> V3 {
+            V3 {
+                x: _mm256_add_pd(self.x, o.x),
+                y: _mm256_add_pd(self.y, o.y),
+                z: _mm256_add_pd(self.z, o.z),
+            }
+        }
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        fn sub(self, o: V3) -> V3 {
+            V3 {
+                x: _mm256_sub_pd(self.x, o.x),
+                y: _mm256_sub_pd(self.y, o.y),
+                z: _mm256_sub_pd(self.z, o.z),
+            }
+        }
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        fn scale(self, s: F) -> V3 {
+            V3 {
+                x: _mm256_mul_pd(self.x, s),
+                y: _mm256_mul_pd(self.y, s),
+                z: _mm256_mul_pd(self.z, s),
+            }
+        }
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        fn neg(self) -> V3 {
+            V3 {
+                x: neg(self.x),
+                y: neg(self.y),
+                z: neg(self.z),
+            }
+        }
+        /// [`crate::math::dot3`] per lane: (x x' + y y') + z z'.
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        fn dot(self, o: V3) -> F {
+            _mm256_add_pd(
+                _mm256_add_pd(_mm256_mul_pd(self.x, o.x), _mm256_mul_pd(self.y, o.y)),
+                _mm256_mul_pd(self.z, o.z),
+            )
+        }
+        /// [`crate::math::cross3`] per lane.
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        fn cross(self, o: V3) -> V3 {
+            V3 {
+                x: _mm256_sub_pd(_mm256_mul_pd(self.y, o.z), _mm256_mul_pd(self.z, o.y)),
+                y: _mm256_sub_pd(_mm256_mul_pd(self.z, o.x), _mm256_mul_pd(self.x, o.z)),
+                z: _mm256_sub_pd(_mm256_mul_pd(self.x, o.y), _mm256_mul_pd(self.y, o.x)),
+            }
+        }
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        fn select(m: F, a: V3, b: V3) -> V3 {
+            V3 {
+                x: select(m, a.x, b.x),
+                y: select(m, a.y, b.y),
+                z: select(m, a.z, b.z),
+            }
+        }
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        fn arrays(self) -> [[f64; W]; 3] {
+            [arr(self.x), arr(self.y), arr(self.z)]
         }
     }
-    bad
+
+    /// [`crate::math::rotate_into_plane`] per lane.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn rotate_into_plane(f: V3, n: V3) -> V3 {
+        let mag2 = f.dot(f);
+        let t = f.sub(n.scale(f.dot(n)));
+        let t2 = t.dot(t);
+        let scaled = t.scale(_mm256_sqrt_pd(_mm256_div_pd(mag2, t2)));
+        let zero = _mm256_setzero_pd();
+        let r = V3::select(_mm256_cmp_pd::<_CMP_EQ_OQ>(t2, mag2), t, scaled);
+        let r = V3::select(_mm256_cmp_pd::<_CMP_EQ_OQ>(t2, zero), V3::zero(), r);
+        V3::select(_mm256_cmp_pd::<_CMP_EQ_OQ>(mag2, zero), f, r)
+    }
+
+    /// [`super::hill_chunk_bb`] with AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn chunk(
+        keys: ChunkKeys,
+        st: &mut [HillState],
+        os: &mut [ContactOut],
+        dt: f64,
+        ratio: f64,
+    ) -> usize {
+        let n = st.len().min(os.len()).min(keys.len());
+        let mut bad = usize::MAX;
+        // Blocks small enough that the ends read by the first pass are still in L1 for the
+        // second.
+        const BLOCK: usize = 128;
+        let mut queue = [0usize; BLOCK];
+        for b0 in (0..n).step_by(BLOCK) {
+            let b1 = (b0 + BLOCK).min(n);
+            // Pass 1, without data-dependent branches (open and closed contacts mix at random,
+            // so a branch would mispredict often): every contact takes Hill::open_update's
+            // writes — the output cleared, δ_o = −g (the full update writes the same δ_o) — and
+            // those off the fast path (closed, or wet) join the queue.
+            let mut queued = 0;
+            for k in b0..b1 {
+                let ((p1, _, _, ri), (p2, _, _, rj)) = keys.ends(k);
+                let d = p2 - p1;
+                let gap = dot3(&d, &d).sqrt() - ri - rj;
+                let s = &mut st[k];
+                // `&`, not `&&`: no branch.
+                let fast = !(gap <= 0.0) & (s.moisture != Moisture::Wet);
+                // A contact that just opened loses its shear history: fs_h ← +0 where
+                // `fast & (δ_o > 0)`, as bit masks (that condition is as random as `fast`).
+                let keep = (!(fast & (s.overlap > 0.0)) as u64).wrapping_neg();
+                s.fs_h = s.fs_h.map(|x| f64::from_bits(x.to_bits() & keep));
+                s.overlap = -gap;
+                os[k] = ContactOut::default();
+                queue[queued] = k;
+                queued += (!fast) as usize;
+            }
+            // Pass 2: the queue, four at a time.
+            let full = queued - queued % W;
+            for q in (0..full).step_by(W) {
+                let idx = [queue[q], queue[q + 1], queue[q + 2], queue[q + 3]];
+                bad = bad.min(group(keys, idx, st, os, dt, ratio));
+            }
+            // The last one to three: the scalar path (its fast-path test fails again, and a
+            // failing `open_update` changes nothing).
+            for &k in &queue[full..queued] {
+                let b = scalar_chunk_bb::<Hill, false>(
+                    keys.part(k..k + 1),
+                    &mut st[k..k + 1],
+                    &mut os[k..k + 1],
+                    None,
+                    dt,
+                    ratio,
+                );
+                if b != usize::MAX {
+                    bad = bad.min(k);
+                }
+            }
+        }
+        bad
+    }
+
+    /// Four contacts off the fast path (closed, or wet) at indices `idx`; returns the smallest
+    /// of them that overlaps more than `ratio` × the smaller radius, or `usize::MAX`.
+    #[target_feature(enable = "avx2")]
+    #[inline(never)]
+    fn group(
+        keys: ChunkKeys,
+        idx: [usize; W],
+        st: &mut [HillState],
+        os: &mut [ContactOut],
+        dt: f64,
+        ratio: f64,
+    ) -> usize {
+        let e = idx.map(|k| keys.ends(k));
+        let s: [&HillState; W] = [&st[idx[0]], &st[idx[1]], &st[idx[2]], &st[idx[3]]];
+        let p1 = V3::gather([e[0].0.0, e[1].0.0, e[2].0.0, e[3].0.0]);
+        let v1 = V3::gather([e[0].0.1, e[1].0.1, e[2].0.1, e[3].0.1]);
+        let w1 = V3::gather([e[0].0.2, e[1].0.2, e[2].0.2, e[3].0.2]);
+        let p2 = V3::gather([e[0].1.0, e[1].1.0, e[2].1.0, e[3].1.0]);
+        let v2 = V3::gather([e[0].1.1, e[1].1.1, e[2].1.1, e[3].1.1]);
+        let w2 = V3::gather([e[0].1.2, e[1].1.2, e[2].1.2, e[3].1.2]);
+        let r1 = lanes([e[0].0.3, e[1].0.3, e[2].0.3, e[3].0.3]);
+        let r2 = lanes([e[0].1.3, e[1].1.3, e[2].1.3, e[3].1.3]);
+        let kn = lanes(s.map(|s| s.kn_coef));
+        let ks = lanes(s.map(|s| s.ks_coef));
+        let eta_n = lanes(s.map(|s| s.eta_n));
+        let eta_s = lanes(s.map(|s| s.eta_s));
+        let mu = lanes(s.map(|s| s.friction));
+        let fs_old = V3::gather(s.map(|s| &s.fs_h));
+        let wet = s.map(|s| s.moisture == Moisture::Wet);
+        // Geometry (contact::scalar_chunk_bb and contact::kin_ball_ball_from).
+        let zero = _mm256_setzero_pd();
+        let d = p2.sub(p1);
+        let dist = _mm256_sqrt_pd(d.dot(d));
+        let gap = _mm256_sub_pd(_mm256_sub_pd(dist, r1), r2);
+        let nd = d.scale(_mm256_div_pd(splat(1.0), dist));
+        let xhat = V3 {
+            x: splat(1.0),
+            y: zero,
+            z: zero,
+        };
+        let nrm = V3::select(_mm256_cmp_pd::<_CMP_GT_OQ>(dist, zero), nd, xhat);
+        let half_gap = _mm256_mul_pd(splat(0.5), gap);
+        let l1 = _mm256_add_pd(r1, half_gap);
+        let l2 = _mm256_add_pd(r2, half_gap);
+        let arm = w1.scale(l1).add(w2.scale(l2));
+        let vel = v2.sub(v1).sub(arm.cross(nrm));
+        // Step 1 (Eq. 12), per lane and only for wet contacts: the moisture force and rupture.
+        let gaps = arr(gap);
+        let mut f_m = [0.0; W];
+        for l in 0..W {
+            if wet[l] {
+                f_m[l] = st[idx[l]].moisture_step(gaps[l]);
+            }
+        }
+        let f_m = lanes(f_m);
+        // Hill::force, Eq. 13-18.
+        let dov = neg(gap);
+        let closed = _mm256_cmp_pd::<_CMP_NLE_UQ>(dov, zero); // !(δ ≤ 0)
+        let vn = vel.dot(nrm);
+        let vs = vel.sub(nrm.scale(vn));
+        let sd = _mm256_sqrt_pd(dov);
+        let qd = _mm256_sqrt_pd(sd);
+        let fn_d = _mm256_mul_pd(_mm256_mul_pd(eta_n, qd), vn);
+        let fn_s = _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(neg(kn), dov), sd), fn_d);
+        let c = _mm256_mul_pd(neg(mu), fn_s);
+        let cap = _mm256_and_pd(c, _mm256_cmp_pd::<_CMP_GT_OQ>(c, zero)); // c > 0 ? c : 0
+        let ks_t = _mm256_mul_pd(ks, sd);
+        let fs_h0 = rotate_into_plane(fs_old, nrm);
+        let trial = fs_h0.sub(vs.scale(_mm256_mul_pd(ks_t, splat(dt))));
+        let tm2 = trial.dot(trial);
+        let cap2 = _mm256_mul_pd(cap, cap);
+        let stick = _mm256_cmp_pd::<_CMP_LE_OQ>(tm2, cap2);
+        // Sliding is the exception in a dense packing: divide only when some lane slides.
+        let fs_h = if _mm256_movemask_pd(stick) == 0b1111 {
+            trial
+        } else {
+            V3::select(
+                stick,
+                trial,
+                trial.scale(_mm256_div_pd(cap, _mm256_sqrt_pd(tm2))),
+            )
+        };
+        let fs_d = vs.neg().scale(_mm256_mul_pd(eta_s, qd));
+        let total = fs_h.add(fs_d);
+        let t2 = total.dot(total);
+        let capped = _mm256_cmp_pd::<_CMP_GT_OQ>(t2, cap2);
+        let fs = if _mm256_movemask_pd(capped) == 0 {
+            total
+        } else {
+            V3::select(
+                capped,
+                total.scale(_mm256_div_pd(cap, _mm256_sqrt_pd(t2))),
+                total,
+            )
+        };
+        let f_closed = nrm.neg().scale(_mm256_add_pd(fn_s, f_m)).add(fs);
+        // δ_o ≤ 0 (a wet contact, open): the bridge force alone, shear history cleared.
+        let f_open = nrm.neg().scale(f_m);
+        let force = V3::select(closed, f_closed, f_open);
+        let fs_new = V3::select(closed, fs_h, V3::zero());
+        // contact::write_out_bb with a zero contact moment.
+        let t = nrm.cross(force);
+        let m1 = t.scale(l1).neg().sub(V3::zero());
+        let m2 = t.scale(l2).neg().add(V3::zero());
+        // Write back.
+        let (dov, min_r) = (arr(dov), arr(_mm256_min_pd(r1, r2)));
+        let (force, m1, m2, fs_new) = (force.arrays(), m1.arrays(), m2.arrays(), fs_new.arrays());
+        let mut bad = usize::MAX;
+        for l in 0..W {
+            let k = idx[l];
+            let s = &mut st[k];
+            s.overlap = dov[l];
+            s.fs_h = Vec3::new(fs_new[0][l], fs_new[1][l], fs_new[2][l]);
+            let o = &mut os[k];
+            o.force = Vec3::new(force[0][l], force[1][l], force[2][l]);
+            o.moment1 = Vec3::new(m1[0][l], m1[1][l], m1[2][l]);
+            o.moment2 = Vec3::new(m2[0][l], m2[1][l], m2[2][l]);
+            // The scalar path compares with ri.min(rj); min_pd differs from f64::min only for
+            // NaN radii, which validation rules out.
+            if dov[l] > ratio * min_r[l] {
+                bad = bad.min(k);
+            }
+        }
+        bad
+    }
 }
 
 #[cfg(test)]
@@ -378,7 +387,8 @@ mod tests {
     use super::*;
     use crate::body::BallStore;
     use crate::contact::scalar_chunk_bb;
-    use crate::model::{ContactLaw, HillProps, PairInfo};
+    use crate::math::Vec3;
+    use crate::model::{ContactLaw, HillProps, Moisture, PairInfo};
     use crate::rng::Rng;
 
     fn bits(o: &ContactOut) -> [u64; 9] {
@@ -398,10 +408,14 @@ mod tests {
     }
 
     /// Random ball pairs around touching (open, closing, closed, deep, wet, ruptured, sliding,
-    /// sticking, zero history): the four-lane kernel gives the scalar path's bits, state and
-    /// output, on every contact, and flags the same first deep overlap.
+    /// sticking, frictionless, zero history): the four-lane kernel gives the scalar path's bits,
+    /// state and output, on every contact, and flags the same first deep overlap.
     #[test]
     fn four_lanes_give_the_scalar_bits() {
+        #[cfg(target_arch = "x86_64")]
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("this CPU has no AVX2: both sides run the scalar path");
+        }
         let mut rng = Rng::new(7);
         let mut balls = BallStore::default();
         let n_pairs = 4003; // not a multiple of four: the scalar tail runs too
@@ -479,6 +493,9 @@ mod tests {
             if c % 11 == 0 {
                 s.moisture = Moisture::Ruptured;
             }
+            if c % 7 == 0 {
+                s.friction = 0.0;
+            }
             states.push(s);
         }
         let view = crate::contact::BallView::new(&balls);
@@ -490,7 +507,7 @@ mod tests {
             for _step in 0..3 {
                 let ba =
                     scalar_chunk_bb::<Hill, false>(keys, &mut st_a, &mut out_a, None, 1e-6, ratio);
-                let bb = hill_chunk_bb_impl(keys, &mut st_b, &mut out_b, 1e-6, ratio);
+                let bb = hill_chunk_bb(keys, &mut st_b, &mut out_b, 1e-6, ratio);
                 assert_eq!(ba, bb, "first deep overlap");
                 for c in 0..n_pairs {
                     assert_eq!(bits(&out_a[c]), bits(&out_b[c]), "output of contact {c}");
@@ -498,25 +515,6 @@ mod tests {
                         state_bits(&st_a[c]),
                         state_bits(&st_b[c]),
                         "state of contact {c}"
-                    );
-                }
-                // The dispatching entry point (AVX2 where the CPU has it) too.
-                let mut st_c = st_a.clone();
-                let mut out_c = out_a.clone();
-                let mut st_d = st_a.clone();
-                let mut out_d = out_a.clone();
-                scalar_chunk_bb::<Hill, false>(keys, &mut st_c, &mut out_c, None, 1e-6, ratio);
-                hill_chunk_bb(keys, &mut st_d, &mut out_d, 1e-6, ratio);
-                for c in 0..n_pairs {
-                    assert_eq!(
-                        bits(&out_c[c]),
-                        bits(&out_d[c]),
-                        "dispatched output of contact {c}"
-                    );
-                    assert_eq!(
-                        state_bits(&st_c[c]),
-                        state_bits(&st_d[c]),
-                        "dispatched state of contact {c}"
                     );
                 }
             }

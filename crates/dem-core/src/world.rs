@@ -1887,11 +1887,17 @@ struct IntegrateReport {
     body_work: f64,
 }
 
+/// sign(x): 1, −1, or 0 (also for NaN). Written with branches, which the compiler turns into
+/// vector compares and masks (fewer instructions than arithmetic on the comparison results).
 #[inline(always)]
 fn sgn(x: f64) -> f64 {
-    // 1, −1 or 0 (also for NaN), without branches: the law of motion takes it for every
-    // component of every ball.
-    ((x > 0.0) as i32 - (x < 0.0) as i32) as f64
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
 }
 
 /// A sum over `0..n` with fixed chunking: the same result for any thread count.

@@ -286,7 +286,8 @@ impl ContactLaw for Hill {
         let fn_d = s.eta_n * qd * vn;
         let fn_s = -s.kn_coef * d * sd + fn_d;
         // Step 3, Eq. 14: shear strength (never negative: a dashpot may briefly make F_n^s tensile).
-        let cap = (-s.friction * fn_s).max(0.0);
+        let c = -s.friction * fn_s;
+        let cap = if c > 0.0 { c } else { 0.0 };
         // Eq. 15-16: trial Hertz-Mindlin shear force, kept in the no-slip region.
         let ks_t = s.ks_coef * sd;
         let fs_h0 = rotate_into_plane(&s.fs_h, &n);
