@@ -11,9 +11,12 @@ use crate::model::{ContactLaw, Hill, Kinematics, LawOut, Linear, LinearPbond};
 use crate::wall::Wall;
 use rayon::prelude::*;
 
-/// Contacts per parallel chunk. Fixed, so that per-chunk partial sums do not depend on the
-/// thread count.
-pub(crate) const CHUNK: usize = 1024;
+/// Contacts (and balls) per parallel chunk. Fixed, so that per-chunk partial sums do not depend
+/// on the thread count. Small enough that the last chunk of a parallel region takes some
+/// 10 µs: with 1024 a thread that ran out of work idled up to ~100 µs at a region's end and
+/// went to sleep (~5 sleeps per cycle), and waking it cost more than the chunking saves
+/// (5,000 balls, 2 threads, single runs: speedup 1.14-1.27× with 1024, 1.5-1.7× with 256).
+pub(crate) const CHUNK: usize = 256;
 
 /// The contacts of one model and one kind (ball-ball or ball-wall), sorted by their pair key.
 #[derive(Debug, Clone)]
@@ -580,8 +583,8 @@ pub(crate) fn forces_ball_ball<L: OverlapCheck, const ENERGY: bool>(
 }
 
 /// Ball-wall contacts per parallel chunk (fixed, so the per-chunk wall sums, added in chunk
-/// order, do not depend on the thread count). Smaller than [`CHUNK`]: these arrays hold a few
-/// thousand contacts at most, and a sequential pass over them would cap the speedup.
+/// order, do not depend on the thread count). These arrays hold a few thousand contacts at
+/// most; a sequential pass over them capped the speedup (~4 % of a cycle on one thread).
 pub(crate) const WALL_CHUNK: usize = 256;
 
 impl WallAcc {
