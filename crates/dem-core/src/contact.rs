@@ -11,12 +11,16 @@ use crate::model::{ContactLaw, Hill, Kinematics, LawOut, Linear, LinearPbond};
 use crate::wall::Wall;
 use rayon::prelude::*;
 
-/// Contacts (and balls) per parallel chunk. Fixed, so that per-chunk partial sums do not depend
-/// on the thread count. Small enough that the last chunk of a parallel region takes some
-/// 10 µs: with 1024 a thread that ran out of work idled up to ~100 µs at a region's end and
-/// went to sleep (~5 sleeps per cycle), and waking it cost more than the chunking saves
+/// Contacts per parallel chunk. Fixed, so that per-chunk partial sums do not depend on the
+/// thread count. Small enough that the last chunk of a parallel region takes some 10 µs: with
+/// 1024 a thread that ran out of work idled up to ~100 µs at a region's end and went to sleep
+/// (~5 sleeps per cycle at 5,000 balls), and waking it cost more than the chunking saves
 /// (5,000 balls, 2 threads, single runs: speedup 1.14-1.27× with 1024, 1.5-1.7× with 256).
 pub(crate) const CHUNK: usize = 256;
+
+/// Balls per parallel chunk of the law of motion and the gathers (fixed, as [`CHUNK`], for
+/// the same reason: 5 chunks of 1024 for 5,000 balls left one thread idle for ~100 µs).
+pub(crate) const BALL_CHUNK: usize = 256;
 
 /// The contacts of one model and one kind (ball-ball or ball-wall), sorted by their pair key.
 #[derive(Debug, Clone)]
@@ -844,12 +848,12 @@ pub(crate) fn gather_one(csr: &Csr, out: &[ContactOut], b: usize) -> (Vec3, Vec3
 /// Sums contact forces and moments into each ball (parallel over balls, fixed order per ball).
 pub(crate) fn gather(csr: &Csr, out: &[ContactOut], force: &mut [Vec3], moment: &mut [Vec3]) {
     force
-        .par_chunks_mut(CHUNK)
-        .zip(moment.par_chunks_mut(CHUNK))
+        .par_chunks_mut(BALL_CHUNK)
+        .zip(moment.par_chunks_mut(BALL_CHUNK))
         .enumerate()
         .for_each(|(ci, (fs, ms))| {
             for (k, (f, m)) in fs.iter_mut().zip(ms.iter_mut()).enumerate() {
-                (*f, *m) = gather_one(csr, out, ci * CHUNK + k);
+                (*f, *m) = gather_one(csr, out, ci * BALL_CHUNK + k);
             }
         });
 }

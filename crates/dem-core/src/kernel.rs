@@ -267,7 +267,14 @@ mod avx2 {
         dt: f64,
         ratio: f64,
     ) -> usize {
-        let e = idx.map(|k| keys.ends(k));
+        // Explicit lanes, no closures: a closure here once stayed out of line (an extra call
+        // per field and group).
+        let e = [
+            keys.ends(idx[0]),
+            keys.ends(idx[1]),
+            keys.ends(idx[2]),
+            keys.ends(idx[3]),
+        ];
         let s: [&HillState; W] = [&st[idx[0]], &st[idx[1]], &st[idx[2]], &st[idx[3]]];
         let p1 = V3::gather([e[0].0.0, e[1].0.0, e[2].0.0, e[3].0.0]);
         let v1 = V3::gather([e[0].0.1, e[1].0.1, e[2].0.1, e[3].0.1]);
@@ -277,13 +284,18 @@ mod avx2 {
         let w2 = V3::gather([e[0].1.2, e[1].1.2, e[2].1.2, e[3].1.2]);
         let r1 = lanes([e[0].0.3, e[1].0.3, e[2].0.3, e[3].0.3]);
         let r2 = lanes([e[0].1.3, e[1].1.3, e[2].1.3, e[3].1.3]);
-        let kn = lanes(s.map(|s| s.kn_coef));
-        let ks = lanes(s.map(|s| s.ks_coef));
-        let eta_n = lanes(s.map(|s| s.eta_n));
-        let eta_s = lanes(s.map(|s| s.eta_s));
-        let mu = lanes(s.map(|s| s.friction));
-        let fs_old = V3::gather(s.map(|s| &s.fs_h));
-        let wet = s.map(|s| s.moisture == Moisture::Wet);
+        let kn = lanes([s[0].kn_coef, s[1].kn_coef, s[2].kn_coef, s[3].kn_coef]);
+        let ks = lanes([s[0].ks_coef, s[1].ks_coef, s[2].ks_coef, s[3].ks_coef]);
+        let eta_n = lanes([s[0].eta_n, s[1].eta_n, s[2].eta_n, s[3].eta_n]);
+        let eta_s = lanes([s[0].eta_s, s[1].eta_s, s[2].eta_s, s[3].eta_s]);
+        let mu = lanes([s[0].friction, s[1].friction, s[2].friction, s[3].friction]);
+        let fs_old = V3::gather([&s[0].fs_h, &s[1].fs_h, &s[2].fs_h, &s[3].fs_h]);
+        let wet = [
+            s[0].moisture == Moisture::Wet,
+            s[1].moisture == Moisture::Wet,
+            s[2].moisture == Moisture::Wet,
+            s[3].moisture == Moisture::Wet,
+        ];
         // Geometry (contact::scalar_chunk_bb and contact::kin_ball_ball_from).
         let zero = _mm256_setzero_pd();
         let d = p2.sub(p1);

@@ -7,7 +7,7 @@
 
 use crate::body::{BallSpec, BallStore, Fixity};
 use crate::contact::{
-    self, CHUNK, ContactArray, ContactOut, Contacts, Csr, StiffRow, WallAcc, sort_key,
+    self, BALL_CHUNK, CHUNK, ContactArray, ContactOut, Contacts, Csr, StiffRow, WallAcc, sort_key,
 };
 use crate::detect;
 use crate::error::{Error, Instability, Result};
@@ -1336,15 +1336,15 @@ impl Model {
             &b.group,
         );
         let reports: Vec<IntegrateReport> = pos
-            .par_chunks_mut(CHUNK)
-            .zip(vel.par_chunks_mut(CHUNK))
-            .zip(spin.par_chunks_mut(CHUNK))
-            .zip(force.par_chunks_mut(CHUNK))
-            .zip(moment.par_chunks_mut(CHUNK))
+            .par_chunks_mut(BALL_CHUNK)
+            .zip(vel.par_chunks_mut(BALL_CHUNK))
+            .zip(spin.par_chunks_mut(BALL_CHUNK))
+            .zip(force.par_chunks_mut(BALL_CHUNK))
+            .zip(moment.par_chunks_mut(BALL_CHUNK))
             .enumerate()
             .map(|(ci, ((((ps, vs), ws), fs), ms))| {
                 let mut r = IntegrateReport::default();
-                let r0 = ci * CHUNK;
+                let r0 = ci * BALL_CHUNK;
                 let n = ps.len();
                 let rg = r0..r0 + n;
                 let (af, am) = (&af[rg.clone()], &am[rg.clone()]);
