@@ -21,6 +21,24 @@
 
 use crate::contact::{ChunkKeys, ContactOut, scalar_chunk_bb};
 use crate::model::{Hill, HillState};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Tests set this to run the scalar paths everywhere, to compare them with the four-lane ones
+/// (both give the same bits, so flipping it never changes a result).
+pub(crate) static SCALAR_ONLY: AtomicBool = AtomicBool::new(false);
+
+/// True when the four-lane kernel runs on this machine (x86-64 with AVX2).
+#[cfg_attr(not(test), allow(dead_code))]
+pub(crate) fn four_wide() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2") && !SCALAR_ONLY.load(Ordering::Relaxed)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
 
 /// The hill force pass over one chunk of ball-ball contacts (no energy tracking); the same
 /// contract and the same bits as [`scalar_chunk_bb`] for [`Hill`].
@@ -33,7 +51,7 @@ pub(crate) fn hill_chunk_bb(
 ) -> usize {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::is_x86_feature_detected!("avx2") {
+        if std::is_x86_feature_detected!("avx2") && !SCALAR_ONLY.load(Ordering::Relaxed) {
             // SAFETY: the CPU supports AVX2 (checked just above).
             #[allow(unsafe_code)]
             return unsafe { avx2::chunk(keys, st, os, dt, ratio) };
