@@ -366,7 +366,7 @@ impl<'a> ChunkKeys<'a> {
 /// (v₂ + ω₂ × r_c2) − (v₁ + ω₁ × r_c1), is (v₂ − v₁) − (l₁ ω₁ + l₂ ω₂) × n̂: one cross product.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn kin_ball_ball_from(
+fn kin_ball_ball_from(
     v1: &Vec3,
     w1: &Vec3,
     r1: f64,
@@ -447,8 +447,9 @@ pub(crate) struct KernelReport {
     pub first_overlap: Option<usize>,
 }
 
-/// Hill and linear parallel bond contacts that are bonded are not checked for overlap: grid balls
-/// overlap by construction.
+/// What the force kernels ask of a model beyond [`ContactLaw`]: whether a contact's overlap is
+/// checked (bonded linear parallel bond contacts are not: grid balls overlap by construction),
+/// and the kernel that runs a chunk of its ball-ball contacts.
 pub(crate) trait OverlapCheck: ContactLaw + Sized {
     fn check_overlap(_s: &Self::State) -> bool {
         true
@@ -511,7 +512,7 @@ fn write_out(o: &mut ContactOut, lo: &LawOut, rc1: &Vec3, rc2: &Vec3) {
 }
 
 /// The force pass over one chunk of ball-ball contacts, one contact at a time (see
-/// [`OverlapCheck::chunk_bb`]). `view.check(keys)` must have passed.
+/// [`OverlapCheck::chunk_bb`]).
 #[inline(always)]
 pub(crate) fn scalar_chunk_bb<L: ContactLaw + OverlapCheck, const ENERGY: bool>(
     keys: ChunkKeys,

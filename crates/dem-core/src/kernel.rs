@@ -27,12 +27,15 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// (both give the same bits, so flipping it never changes a result).
 pub(crate) static SCALAR_ONLY: AtomicBool = AtomicBool::new(false);
 
-/// True when the four-lane kernel runs on this machine (x86-64 with AVX2).
-#[cfg_attr(not(test), allow(dead_code))]
+/// True when the four-lane kernel runs: x86-64 with AVX2, and not switched off by
+/// [`SCALAR_ONLY`].
 pub(crate) fn four_wide() -> bool {
+    if SCALAR_ONLY.load(Ordering::Relaxed) {
+        return false;
+    }
     #[cfg(target_arch = "x86_64")]
     {
-        std::is_x86_feature_detected!("avx2") && !SCALAR_ONLY.load(Ordering::Relaxed)
+        std::is_x86_feature_detected!("avx2")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -50,12 +53,10 @@ pub(crate) fn hill_chunk_bb(
     ratio: f64,
 ) -> usize {
     #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx2") && !SCALAR_ONLY.load(Ordering::Relaxed) {
-            // SAFETY: the CPU supports AVX2 (checked just above).
-            #[allow(unsafe_code)]
-            return unsafe { avx2::chunk(keys, st, os, dt, ratio) };
-        }
+    if four_wide() {
+        // SAFETY: `four_wide` is true only where the CPU supports AVX2.
+        #[allow(unsafe_code)]
+        return unsafe { avx2::chunk(keys, st, os, dt, ratio) };
     }
     scalar_chunk_bb::<Hill, false>(keys, st, os, None, dt, ratio)
 }
