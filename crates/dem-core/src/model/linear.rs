@@ -274,23 +274,33 @@ impl Linear {
     }
 }
 
-pub(crate) const LINEAR_FIELDS: &[&str] = &[
-    "kn",
-    "ks",
-    "friction",
-    "normal_damping",
-    "shear_damping",
-    "m_c",
-    "fn_l",
-    "fs_l_x",
-    "fs_l_y",
-    "fs_l_z",
-    "fn_d",
-    "fs_d_x",
-    "fs_d_y",
-    "fs_d_z",
-    "gap",
-];
+/// The checkpoint columns of the linear state, followed by `$extra` (the linear parallel-bond
+/// state is the linear state plus the bond's): one list for both models.
+macro_rules! linear_fields {
+    ($($extra:literal),* $(,)?) => {
+        &[
+            "kn",
+            "ks",
+            "friction",
+            "normal_damping",
+            "shear_damping",
+            "m_c",
+            "fn_l",
+            "fs_l_x",
+            "fs_l_y",
+            "fs_l_z",
+            "fn_d",
+            "fs_d_x",
+            "fs_d_y",
+            "fs_d_z",
+            "gap",
+            $($extra),*
+        ]
+    };
+}
+pub(crate) use linear_fields;
+
+pub(crate) const LINEAR_FIELDS: &[&str] = linear_fields!();
 
 impl ContactLaw for Linear {
     const NAME: &'static str = "linear";

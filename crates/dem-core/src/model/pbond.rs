@@ -159,22 +159,7 @@ impl ContactLaw for LinearPbond {
     const NAME: &'static str = "linear_pbond";
     type Props = LinearPbondProps;
     type State = LinearPbondState;
-    const STATE_FIELDS: &'static [&'static str] = &[
-        "kn",
-        "ks",
-        "friction",
-        "normal_damping",
-        "shear_damping",
-        "m_c",
-        "fn_l",
-        "fs_l_x",
-        "fs_l_y",
-        "fs_l_z",
-        "fn_d",
-        "fs_d_x",
-        "fs_d_y",
-        "fs_d_z",
-        "gap",
+    const STATE_FIELDS: &'static [&'static str] = super::linear::linear_fields!(
         "bond",
         "radius",
         "pb_kn",
@@ -191,7 +176,7 @@ impl ContactLaw for LinearPbond {
         "mb_b_x",
         "mb_b_y",
         "mb_b_z",
-    ];
+    );
 
     fn validate(p: &LinearPbondProps, at: &str) -> Result<()> {
         check_non_negative(&format!("{at}.effective_modulus"), p.effective_modulus)?;
