@@ -149,36 +149,36 @@ impl HillState {
     pub fn max_moisture_force(&self) -> f64 {
         self.suction * std::f64::consts::PI * self.r_o * self.r_o
     }
+    /// Eq. 12 at gap `g` for a wet contact: F^m_max while overlapping, decaying as
+    /// exp(−g / 2 s_cr) up to the rupture distance 2 s_cr, `None` beyond it.
+    #[inline(always)]
+    fn bridge_force(&self, g: f64) -> Option<f64> {
+        if g < 0.0 {
+            Some(self.max_moisture_force())
+        } else if g <= 2.0 * self.r_o {
+            Some(self.max_moisture_force() * (-g / (2.0 * self.r_o)).exp())
+        } else {
+            None
+        }
+    }
     /// F^m of the last update (Eq. 12), from the moisture state and the overlap.
     pub fn moisture_force(&self) -> f64 {
         if self.moisture != Moisture::Wet {
             return 0.0;
         }
-        let g = -self.overlap;
-        if g < 0.0 {
-            self.max_moisture_force()
-        } else if g <= 2.0 * self.r_o {
-            self.max_moisture_force() * (-g / (2.0 * self.r_o)).exp()
-        } else {
-            0.0
-        }
+        self.bridge_force(-self.overlap).unwrap_or(0.0)
     }
     /// Step 1 of the force update (Eq. 12): the moisture force F^m at gap `g`; a wet contact
     /// whose gap exceeds 2 s_cr ruptures (the state becomes [`Moisture::Ruptured`]).
     #[inline(always)]
     pub(crate) fn moisture_step(&mut self, g: f64) -> f64 {
-        let mut f_m = 0.0;
-        if self.moisture == Moisture::Wet {
-            let f_max = self.max_moisture_force();
-            if g < 0.0 {
-                f_m = f_max;
-            } else if g <= 2.0 * self.r_o {
-                f_m = f_max * (-g / (2.0 * self.r_o)).exp();
-            } else {
-                self.moisture = Moisture::Ruptured;
-            }
+        if self.moisture != Moisture::Wet {
+            return 0.0;
         }
-        f_m
+        self.bridge_force(g).unwrap_or_else(|| {
+            self.moisture = Moisture::Ruptured;
+            0.0
+        })
     }
     fn update_damping(&mut self) {
         self.eta_n = self.damping_constant * (self.m_e * self.kn_coef).sqrt();
