@@ -1,4 +1,4 @@
-//! pavegrid's side of the peer DEM benchmark (`../shared/bench/peers/`): reads the settled packing
+//! pavegrid's side of the peer DEM benchmark (`benches/peers/decks/`): reads the settled packing
 //! that LIGGGHTS and Yade start from, builds the same system in dem-core, runs `--settle` untimed
 //! warm-up steps, times `--steps` steps and prints one machine-readable `RESULT` line.
 //! `benches/peers/compare.py` runs it beside the peers; see `benches/README.md`.

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """pavegrid beside LIGGGHTS and Yade on the peer DEM benchmark, in one run.
 
-Uses the decks in ``../shared/bench/peers/`` (relative to the repository root) in place:
+Uses the peer decks in ``benches/peers/decks/`` (or ``--peers DIR``) in place:
 installs the peers from Debian if they are missing, makes and settles the packings once
 (cached in ``benches/peers/data/``), builds pavegrid's runner (``benches/peer_runner.rs``),
 then runs the matrix sizes x {1, 2} threads/ranks x repeats for the three codes, interleaved
@@ -36,6 +36,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
+DECKS = HERE / "decks"  # the peers' decks (copied from the project's shared/bench/peers/)
 DATA = HERE / "data"
 LOGS = HERE / "logs"
 CODES = ("pavegrid", "liggghts", "yade")
@@ -587,8 +588,8 @@ def main() -> int:
     ap.add_argument(
         "--peers",
         type=Path,
-        default=ROOT.parent / "shared" / "bench" / "peers",
-        help="the peer decks (default ../shared/bench/peers from the repository root)",
+        default=DECKS,
+        help="the peer decks (default benches/peers/decks)",
     )
     ap.add_argument("--runner", type=Path, help="a built peer_runner executable (default: build it)")
     ap.add_argument("--no-install", action="store_true", help="do not apt-get install missing peers")

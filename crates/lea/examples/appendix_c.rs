@@ -10,7 +10,7 @@ use lea::{Accuracy, Point, responses};
 
 const CSV: &str = include_str!(concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/reference/appendix_c_mnpave.csv"
+    "/../../tests/data/reference/appendix_c_mnpave.csv"
 ));
 
 fn percentile(v: &mut [f64], p: f64) -> f64 {

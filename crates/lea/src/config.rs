@@ -609,7 +609,7 @@ pub struct Station {
 }
 
 /// Reads a basin CSV: sensor columns are named `d<offset mm>_um` (e.g. `d0_um, d203_um, …`, as in
-/// `shared/reference/table_2_2_th72_average_basins.csv`); an optional `load_kn` column gives each station's load;
+/// `tests/data/reference/table_2_2_th72_average_basins.csv`); an optional `load_kn` column gives each station's load;
 /// the station name is the `station` or `section` column, else the first column. Other columns are ignored.
 pub fn parse_basins_csv(text: &str, source_name: &str) -> Result<Vec<Station>> {
     let perr = |line: usize, msg: String| Error::Parse {

@@ -1,6 +1,6 @@
 //! Cases taken from the reference report, embedded so that the CLI and Python can run them with no input file.
 //! Numbers are copied from the report (`shared/reference/000_cc31a12ac4635ad0.txt`) with their line numbers;
-//! the tests check them against the CSV transcriptions in `shared/reference/`.
+//! the tests check them against the CSV transcriptions in `tests/data/reference/` (copies of `shared/reference/`).
 //!
 //! Poisson's ratios are not given by the report; the MnPAVE defaults are used throughout: asphalt 0.35,
 //! aggregate base / FDR 0.40, soils and the stiff layer 0.45 ([`POISSON_ASPHALT`] etc.).

@@ -9,7 +9,7 @@ use lea::{Error, InterfaceSide};
 
 const TABLE_2_2: &str = include_str!(concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/reference/table_2_2_th72_average_basins.csv"
+    "/../../tests/data/reference/table_2_2_th72_average_basins.csv"
 ));
 
 fn lea_err(text: &str) -> String {

@@ -11,7 +11,7 @@ use lea::fwd::simulate;
 
 const CSV: &str = include_str!(concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/reference/table_3_8_fwd_simulated.csv"
+    "/../../tests/data/reference/table_3_8_fwd_simulated.csv"
 ));
 
 fn rms(m: &Table38Model, load: f64) -> f64 {
