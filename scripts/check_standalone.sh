@@ -18,8 +18,9 @@
 #      separate from `cargo build`/`cargo test` ones, so the clone never overwrites the test
 #      binaries of the working tree. `--build` runs `cargo build --release --workspace
 #      --all-targets` instead, in <repo>/target/standalone (a full build the first time; it is
-#      kept out of the main target folder because a build there would replace the working
-#      tree's artifacts with the clone's, which cargo may then take as fresh).
+#      kept out of the main target folder because a build there replaces the working tree's
+#      artifacts with the clone's, and cargo then takes them as fresh for the working tree: its
+#      uncommitted changes would go untested).
 #
 # Usage: scripts/check_standalone.sh [--grep-only] [--build]
 # Only committed work is cloned (HEAD); the grep also sees uncommitted and untracked files.
@@ -50,8 +51,15 @@ done
 # 1. grep. A hit is a line with the pattern that is not a comment line; Markdown is docs.
 PATTERN='(\.\./shared|/shared/|["'\'']shared["'\''])'
 COMMENT='^[^:]*:[0-9]+:[[:space:]]*(//|#|/\*|\*)'
-hits="$(git ls-files -z --cached --others --exclude-standard -- ':(exclude)*.md' ":(exclude)$SELF" |
-    xargs -0 -r grep -nIsE -- "$PATTERN" | grep -vE "$COMMENT" || true)"
+list_files() {
+    if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
+        git ls-files -z --cached --others --exclude-standard -- ':(exclude)*.md' ":(exclude)$SELF"
+    else # not a git checkout (a source archive): every file but build outputs
+        find . \( -path ./target -o -path './target-*' -o -path ./.git -o -name __pycache__ \) -prune \
+            -o -type f ! -name '*.md' ! -path "./$SELF" -print0 | sed -z 's#^\./##'
+    fi
+}
+hits="$(list_files | xargs -0 -r grep -nIsE -- "$PATTERN" | grep -vE "$COMMENT" || true)"
 if [ -n "$hits" ]; then
     echo "check_standalone: these lines use the shared folder beside the repository (../shared);" >&2
     echo "a clone without it would fail. Copy what they need into the repository" >&2
