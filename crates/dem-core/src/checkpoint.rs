@@ -639,3 +639,24 @@ pub fn write_results(
         source: e,
     })
 }
+
+/// Reads a string attribute at the root of a results file written by [`write_results`] (the
+/// inputs and summaries a crate stores there), or `None` when the file has no such attribute.
+///
+/// # Errors
+/// [`Error::Io`] when the file does not exist, [`Error::File`] when it is not HDF5 or the
+/// attribute is not a string.
+pub fn read_attribute(path: &Path, name: &str) -> Result<Option<String>> {
+    if !path.exists() {
+        return Err(Error::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
+        });
+    }
+    let f = hdf5::File::open(path).map_err(h5err(path))?;
+    if f.attr(name).is_err() {
+        return Ok(None);
+    }
+    let g = f.as_group().map_err(h5err(path))?;
+    read_str_attr(&g, name).map(Some).map_err(h5err(path))
+}

@@ -1226,6 +1226,58 @@ impl Model {
         }
     }
 
+    /// Runs up to `n` cycles, handing the model itself to `control` after every cycle, so that a
+    /// test protocol can read wall stresses and positions and steer walls, servos, contact
+    /// properties or parameters cycle by cycle without the cost of a `cycle(1)` call per cycle.
+    /// What `control` changes takes effect from the next cycle (a change that needs the forces
+    /// primed or the time step re-estimated gets it before that cycle, as at the start of a
+    /// `cycle` call). The run stops early when `control` returns `false`. Returns the cycles
+    /// done.
+    ///
+    /// Ball forces ([`crate::BallStore`]'s `force` column, [`Model::unbalanced_force`],
+    /// [`Model::unbalanced_ratio`]) are gathered lazily inside the cycle; call
+    /// [`Model::gather_forces`] in `control` before reading them.
+    pub fn cycle_controlled(
+        &mut self,
+        n: u64,
+        mut control: impl FnMut(&mut Model, &Progress) -> bool + Send,
+    ) -> Result<u64> {
+        let pool = self.pool.clone();
+        let mut run = || -> Result<u64> {
+            self.prepare_inner()?;
+            self.check_dt = true;
+            for k in 0..n {
+                self.step()?;
+                let p = Progress {
+                    done: k + 1,
+                    total: n,
+                    cycle: self.cycle,
+                    time: self.time,
+                };
+                let go = control(self, &p);
+                if !go || k + 1 == n {
+                    self.sync_forces();
+                    return Ok(k + 1);
+                }
+                if self.needs_prime || self.needs_dt_init {
+                    self.prepare_inner()?;
+                }
+            }
+            Ok(n)
+        };
+        match pool {
+            Some(p) => p.install(run),
+            None => run(),
+        }
+    }
+
+    /// Gathers the contact forces and moments of the last force pass onto the balls (the
+    /// `force` and `moment` columns), as the end of every `cycle` call does. Only needed inside
+    /// [`Model::cycle_controlled`]'s `control`.
+    pub fn gather_forces(&mut self) {
+        self.sync_forces();
+    }
+
     fn step(&mut self) -> Result<()> {
         let dt = self.dt;
         // 1. Law of motion. Velocities are at half steps: the update from v(t − Δt_prev/2) to
