@@ -1271,6 +1271,18 @@ impl Model {
         }
     }
 
+    /// Sets every ball's velocity and spin to zero (PFC's `calm`): used while a cloud of
+    /// overlapping grains relaxes, so that the energy stored in its overlaps does not fling the
+    /// grains across the vessel.
+    pub fn calm(&mut self) {
+        for v in self.balls.vel.iter_mut() {
+            *v = Vec3::zeros();
+        }
+        for w in self.balls.spin.iter_mut() {
+            *w = Vec3::zeros();
+        }
+    }
+
     /// Gathers the contact forces and moments of the last force pass onto the balls (the
     /// `force` and `moment` columns), as the end of every `cycle` call does. Only needed inside
     /// [`Model::cycle_controlled`]'s `control`.
@@ -1670,8 +1682,8 @@ impl Model {
         (kt, kr)
     }
 
-    /// The stable-step estimate min √(m/k) over balls and axes (PFC), and the index of the ball
-    /// that sets it (`usize::MAX` when no contact constrains any ball).
+    /// The stable-step estimate min √(m/k) over balls and their free components (PFC), and the
+    /// index of the ball that sets it (`usize::MAX` when no contact constrains any ball).
     fn stable_limit(&self, kt: &[Vec3], kr: &[Vec3]) -> (f64, usize) {
         let b = &self.balls;
         let n = b.len();
@@ -1680,14 +1692,17 @@ impl Model {
             .map(|ci| {
                 let mut best = (f64::INFINITY, usize::MAX);
                 for i in ci * CHUNK..((ci + 1) * CHUNK).min(n) {
+                    // A fixed component is not integrated, so it sets no limit (its contacts
+                    // still stiffen the free balls they touch).
+                    let fix = b.fix[i];
                     for a in 0..3 {
-                        if kt[i][a] > 0.0 {
+                        if kt[i][a] > 0.0 && !fix.translation(a) {
                             let t = (b.mass[i] / kt[i][a]).sqrt();
                             if t < best.0 {
                                 best = (t, i);
                             }
                         }
-                        if kr[i][a] > 0.0 {
+                        if kr[i][a] > 0.0 && !fix.rotation(a) {
                             let t = (b.inertia[i] / kr[i][a]).sqrt();
                             if t < best.0 {
                                 best = (t, i);

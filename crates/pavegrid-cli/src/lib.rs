@@ -17,6 +17,7 @@ mod lea_cmd;
 mod progress;
 mod run;
 mod svg;
+mod triaxial_cmd;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -77,6 +78,12 @@ enum Command {
         #[command(subcommand)]
         action: geogrid_cmd::Grid,
     },
+    /// Material genesis (memo §2.4): pack a specimen by boundary contraction, a geogrid embedded
+    /// if the spec has one (default: the report's AG example).
+    Genesis(triaxial_cmd::GenesisArgs),
+    /// A load-unload triaxial test with the resilient modulus per cycle, on a specimen made from
+    /// a spec (default: AG) or read from `pavegrid genesis`'s specimen.h5 (--from).
+    Triaxial(triaxial_cmd::TriaxialArgs),
 }
 
 /// Maps an engine error to the exit code documented above.
@@ -139,6 +146,8 @@ where
         Command::Design(a) => return lea_cmd::finish(lea_cmd::design(&a)),
         Command::Calibrate { test } => return geogrid_cmd::finish(geogrid_cmd::calibrate(&test)),
         Command::Grid { action } => return geogrid_cmd::finish(geogrid_cmd::grid(&action)),
+        Command::Genesis(a) => return triaxial_cmd::finish(triaxial_cmd::genesis(&a)),
+        Command::Triaxial(a) => return triaxial_cmd::finish(triaxial_cmd::triaxial(&a)),
     };
     match res {
         Ok(code) => code,

@@ -4,7 +4,9 @@
 //! 2. a cloud of grains at porosity n_c, fully inside the vessel and outside the grids'
 //!    exclusion regions, grain-grain overlaps allowed (as PFC's cloud);
 //! 3. μ = 0, cycle until the mean stress is near zero (the contact-based mean stress of the
-//!    whole vessel ≤ ε_p P_m) or static equilibrium (unbalanced-force ratio ≤ ε_lim);
+//!    whole vessel ≤ ε_p P_m) or static equilibrium (unbalanced-force ratio ≤ ε_lim), the
+//!    grains calmed (velocities zeroed) every `packing.calm_interval` cycles as PFC's cloud
+//!    relaxation does;
 //! 4. μ = μ_CA on existing and new grain-grain contacts, every wall servoed to P_m (speed capped
 //!    at v_lim) until every wall pressure is within ε_p P_m **and** the ratio ≤ ε_lim;
 //! 5. (grid) free the grid, step 4 again;
@@ -33,6 +35,10 @@ pub const WALL_GROUP: &str = "wall";
 /// The densest packing of equal spheres, 1 − π/(3√2): a cloud whose solid fraction 1 − n_c
 /// exceeds it cannot relax to zero stress in the vessel.
 pub const DENSEST_SOLID_FRACTION: f64 = 0.740_480_489_693_061;
+
+/// The overlap guard (dem-core's `max_overlap_ratio`, a fraction of the smaller radius) of a
+/// specimen with a grid, after the cloud has relaxed.
+pub const GRID_OVERLAP_RATIO: f64 = 5.0;
 
 /// How far a stage has got, for progress bars and Ctrl-C.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -229,9 +235,9 @@ fn genesis_inner(
     let params = SimParams {
         local_damping: spec.material.local_damping,
         time_step: TimeStep::AUTO,
-        // The cloud has large grain-grain overlaps by design (memo line 2370): any overlap is
-        // allowed until step 3 has relaxed it.
-        max_overlap_ratio: 2.5,
+        // The cloud has large grain-grain overlaps by design (memo line 2370), and its
+        // relaxation pushes grains into the fixed grid: no overlap guard until step 3 is done.
+        max_overlap_ratio: 1e3,
         kinetic_energy_growth_limit: 1e12,
         ..SimParams::default()
     };
@@ -298,7 +304,20 @@ fn genesis_inner(
             ),
         ));
     }
-    let specs = place_cloud(&diameters, spec, grid.as_ref(), &mut rng)?;
+    let grid_balls: Vec<([f64; 3], f64)> = match &grid {
+        None => Vec::new(),
+        Some(g) => {
+            let b = model.balls();
+            g.ball_ids
+                .iter()
+                .map(|&id| {
+                    let i = model.index_of(id).expect("just inserted");
+                    ([b.pos[i].x, b.pos[i].y, b.pos[i].z], b.radius[i])
+                })
+                .collect()
+        }
+    };
+    let specs = place_cloud(&diameters, spec, grid.as_ref(), &grid_balls, &mut rng)?;
     model.add_balls(&specs)?;
     *model.rng() = rng;
     *slot = Some(model);
@@ -318,9 +337,17 @@ fn genesis_inner(
         &mut history,
     )?;
     steps.push(rec);
-    // Back to the default overlap guard once the cloud's overlaps are gone.
+    // The overlap guard once the cloud's overlaps are gone: dem-core's default without a grid;
+    // with one, GRID_OVERLAP_RATIO, since the memo's grid-grain contacts are soft (E*_gg = 500
+    // MPa on grid balls of ~1 mm: the 250 N the memo reports on the middle grid, line 2475, is
+    // an overlap of ~1.3 mm on a 1.06 mm rib ball, and the servo pressing the grains onto the
+    // fixed grid at 1 MPa gives overlaps of 2.5 mm and more).
     model.set_params(SimParams {
-        max_overlap_ratio: SimParams::default().max_overlap_ratio,
+        max_overlap_ratio: if grid.is_some() {
+            GRID_OVERLAP_RATIO
+        } else {
+            SimParams::default().max_overlap_ratio
+        },
         kinetic_energy_growth_limit: SimParams::default().kinetic_energy_growth_limit,
         ..params.clone()
     })?;
@@ -437,12 +464,15 @@ fn exclusion_volume(grid: Option<&GridHandle>, spec: &SpecimenSpec) -> f64 {
         .sum()
 }
 
-/// Places the grains at uniformly random positions wholly inside the vessel and clear of the
-/// exclusion regions (overlaps between grains allowed), largest first.
+/// Places the grains at uniformly random positions wholly inside the vessel, clear of the
+/// exclusion regions and of every grid ball (the join balls of the outer half ribs protrude a
+/// little beyond the exclusion regions; memo line 2370: "no grain-vessel or grain-grid
+/// overlaps"), overlaps between grains allowed, largest first.
 fn place_cloud(
     diameters: &[f64],
     spec: &SpecimenSpec,
     grid: Option<&GridHandle>,
+    grid_balls: &[([f64; 3], f64)],
     rng: &mut Rng,
 ) -> Result<Vec<BallSpec>> {
     use crate::spec::Vessel;
@@ -472,7 +502,12 @@ fn place_cloud(
                     [x, y, rng.uniform(-height / 2.0 + r, height / 2.0 - r)]
                 }
             };
-            if grid.is_none_or(|g| !g.overlaps_exclusion(c, r)) {
+            let clear = grid.is_none_or(|g| !g.overlaps_exclusion(c, r))
+                && grid_balls.iter().all(|(p, rb)| {
+                    let d2 = (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2);
+                    d2 >= (r + rb) * (r + rb)
+                });
+            if clear {
                 placed = Some(c);
                 break;
             }
@@ -527,7 +562,14 @@ pub(crate) fn run_step(
     let mut stopped = false;
     let ids = walls.all();
     let mut last = (0.0, 0.0);
+    let calm = match goal {
+        StepGoal::Relax => p.calm_interval,
+        StepGoal::Pressure(_) => 0,
+    };
     model.cycle_controlled(p.max_cycles, |m, pr| {
+        if calm > 0 && pr.done.is_multiple_of(calm) {
+            m.calm();
+        }
         if !pr.done.is_multiple_of(p.check_interval) {
             return true;
         }

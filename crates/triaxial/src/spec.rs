@@ -286,6 +286,10 @@ pub struct PackingSpec {
     pub check_interval: u64,
     /// Refuse a draw of more grains than this (default: 2,000,000).
     pub max_grains: usize,
+    /// While the cloud relaxes (step 3), every grain's velocity and spin are set to zero every
+    /// this many cycles (PFC's `calm`; 0: never) (default: 10). Without it the energy stored in
+    /// the cloud's overlaps flings grains through the fixed grid.
+    pub calm_interval: u64,
 }
 
 impl Default for PackingSpec {
@@ -303,6 +307,7 @@ impl Default for PackingSpec {
             servo_gain: 0.5,
             check_interval: 100,
             max_grains: 2_000_000,
+            calm_interval: 10,
         }
     }
 }
@@ -861,6 +866,7 @@ max_wall_velocity = 1.0          # v_lim (m/s)
 servo_gain = 0.5
 check_interval = 100
 max_grains = 2000000
+calm_interval = 10               # step 3: velocities zeroed every 10 cycles (PFC's calm)
 
 # [grid]                         # an embedded grid set: a geogrid preset, or [grid.spec] with Table 1 keys
 # preset = "ss20"
