@@ -17,14 +17,16 @@ arrays. Units are SI throughout (m, kg, s, N, Pa, rad).
 
 Pavement design (layered elastic analysis, FWD basins, backcalculation, damage with the geogrid
 gain factor) is :mod:`pavegrid.lea`; geogrid sets (the memo's grid geometry, the SRT and ASM
-calibration tests) are :mod:`pavegrid.geogrid`.
+calibration tests) are :mod:`pavegrid.geogrid`; the triaxial laboratory (gradations, material genesis
+with an embedded grid, load-unload triaxial tests with the resilient modulus) is
+:mod:`pavegrid.triaxial`.
 
 Errors are typed (see :mod:`pavegrid.errors`): :class:`ConfigError` for bad input (also a
 :class:`ValueError`), :class:`SimulationError` and its subclasses when a run cannot go on,
 :class:`FileError` for files (also an :class:`OSError`).
 """
 
-from pavegrid import errors, geogrid, lea, types
+from pavegrid import errors, geogrid, lea, triaxial, types
 from pavegrid._core import (
     ConfigError,
     FileError,
@@ -52,5 +54,6 @@ __all__ = [
     "errors",
     "geogrid",
     "lea",
+    "triaxial",
     "types",
 ]

@@ -15,12 +15,14 @@ from pavegrid.types import ContactTable, EnergyReport, Measurement
 
 __all__ = [
     "GEOGRID_EXAMPLE_TOML",
+    "TRIAXIAL_SAMPLE_LABELS",
     "ConfigError",
     "FileError",
     "InternalError",
     "Model",
     "PavegridError",
     "SimulationError",
+    "Specimen",
     "TimeStepError",
     "UnstableError",
     "__version__",
@@ -42,6 +44,18 @@ __all__ = [
     "lea_report_case",
     "lea_responses",
     "lea_sweep_gain",
+    "triaxial_example_toml",
+    "triaxial_genesis",
+    "triaxial_gradation",
+    "triaxial_gradation_presets",
+    "triaxial_percent_passing",
+    "triaxial_preset",
+    "triaxial_presets",
+    "triaxial_read_toml",
+    "triaxial_sample_gradation",
+    "triaxial_spec",
+    "triaxial_test",
+    "triaxial_to_toml",
 ]
 
 __version__: str
@@ -515,6 +529,110 @@ def geogrid_asm(
     ``force``, ``moment``, ``displacement_y``, ``rotation``, ``rotation_deg``, ``stiffness``,
     ``stiffness_nm_per_deg``, ``cycles``, ``unbalanced_ratio``, ``strain_energy``, and ``checks``.
     ``progress(loads_done, loads)``."""
+
+# ------------------------------------------------------------------------------------------- triaxial
+# The triaxial laboratory (the Rust crate ``triaxial``), wrapped by ``pavegrid.triaxial``. A spec is a dict of
+# the specimen file's keys (``name``, ``vessel``, ``material``, ``packing``, ``grid``, ``moisture``, ``test``;
+# SI units); a gradation a dict ``{"type": "preset" | "uniform" | "bins" | "sieve", ...}``. Bad input raises
+# ``ConfigError`` naming the key path (``test.confinement``, ``packing.cloud_porosity``); a step or test leg
+# that does not reach its goal raises ``SimulationError`` (``test``, ``stage``, ``detail``, ``limit_field``).
+
+TRIAXIAL_SAMPLE_LABELS: list[str]
+"""The keys of a test's ``samples`` (the columns of the HDF5 file's ``samples``)."""
+
+def triaxial_presets() -> list[str]:
+    """The names of the specimen presets (``ag``, ``ag-ss20``, ``c5n``, ``c5b``, ``c5q``, …)."""
+
+def triaxial_preset(name: str) -> dict[str, Any]:
+    """A preset specimen spec as a dict of its TOML keys."""
+
+def triaxial_spec(spec: Mapping[str, Any]) -> dict[str, Any]:
+    """A spec dict checked and completed with the defaults."""
+
+def triaxial_read_toml(text: str, source_name: str = "<string>") -> dict[str, Any]:
+    """A specimen file's text, checked and completed, as a spec dict."""
+
+def triaxial_to_toml(spec: Mapping[str, Any]) -> str:
+    """The specimen file of a spec dict."""
+
+def triaxial_example_toml() -> str:
+    """A complete, commented specimen file (the AG example)."""
+
+def triaxial_gradation_presets() -> list[str]:
+    """The names of the gradation presets (``ag``, ``c5n``, ``c5b``, ``c5q``)."""
+
+def triaxial_gradation(gradation: Mapping[str, Any]) -> dict[str, Any]:
+    """A gradation resolved and checked, with ``range`` (m), ``sieve_sizes`` (m) and ``bins``."""
+
+def triaxial_percent_passing(gradation: Mapping[str, Any], sizes: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """Percent passing (by mass) at the sieve openings ``sizes`` (m), in their shape."""
+
+def triaxial_sample_gradation(
+    gradation: Mapping[str, Any],
+    solid_volume: float | None = None,
+    seed: int = 10001,
+    count: int | None = None,
+    max_grains: int = 2000000,
+) -> npt.NDArray[np.float64]:
+    """Diameters (m) filling ``solid_volume`` (m³) as genesis draws them, or exactly ``count``, from ``seed``."""
+
+@final
+class Specimen:
+    """A specimen made by :func:`triaxial_genesis` (or read by :meth:`load`). :func:`triaxial_test` changes it
+    in place; :meth:`copy` keeps the genesis state."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def spec(self) -> dict[str, Any]:
+        """The spec it was made from."""
+    @property
+    def report(self) -> dict[str, Any]:
+        """The genesis report (grains, porosity, contacts, stresses, steps, mean-stress history)."""
+    @property
+    def grain_count(self) -> int: ...
+    @property
+    def ball_count(self) -> int:
+        """Grains and grid balls."""
+    @property
+    def has_grid(self) -> bool: ...
+    def ball_positions(self) -> npt.NDArray[np.float64]:
+        """(n, 3) ball centres (m), id order."""
+    def ball_radii(self) -> npt.NDArray[np.float64]:
+        """(n,) ball radii (m), id order."""
+    def ball_groups(self) -> npt.NDArray[np.str_]:
+        """(n,) ``"grain"`` or ``"grid"``."""
+    def checks(self) -> list[dict[str, Any]]:
+        """The published genesis figures of the specimen's preset: ``problem``, ``quantity``, ``unit``,
+        ``published``, ``computed``, ``tolerance``, ``error``, ``passes``, ``source``."""
+    def model(self) -> Model:
+        """A copy of the model."""
+    def copy(self) -> Specimen:
+        """An independent copy."""
+    def __copy__(self) -> Specimen: ...
+    def __deepcopy__(self, memo: Any, /) -> Specimen: ...
+    def save(self, path: _Path) -> None:
+        """Write the specimen as HDF5 (atomically)."""
+    @staticmethod
+    def load(path: _Path) -> Specimen:
+        """Read a specimen (or a test file's final state)."""
+
+def triaxial_genesis(
+    spec: Mapping[str, Any],
+    threads: int | None = None,
+    progress: Callable[[str, int, int], object] | None = None,
+) -> Specimen:
+    """Genesis (GIL released; Ctrl-C stops it); ``progress(stage, cycles, limit)``."""
+
+def triaxial_test(
+    specimen: Specimen,
+    out: _Path | None = None,
+    progress: Callable[[str, int, int], object] | None = None,
+    threads: int | None = None,
+) -> dict[str, Any]:
+    """The spec's moisture and test on the specimen, in place (GIL released; Ctrl-C stops it): the scalars,
+    ``samples`` (dict of (k,) arrays), ``cycles`` (list of dicts) and ``checks``; written to ``out`` (HDF5)
+    when given."""
 
 def _panic_for_tests(message: str) -> None:
     """Test hook: panic in Rust with ``message``; raises :class:`InternalError`."""

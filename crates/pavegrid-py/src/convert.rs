@@ -20,7 +20,10 @@ fn numpy_module(py: Python<'_>) -> PyResult<Bound<'_, PyModule>> {
 
 /// `numpy.asarray(obj, dtype=float64)` as a dynamic-dimension array, or a `ConfigError` naming
 /// the argument.
-fn as_f64_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+pub fn as_f64_array<'py>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let py = obj.py();
     let np = numpy_module(py)?;
     let arr = np

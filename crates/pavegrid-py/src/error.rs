@@ -203,6 +203,88 @@ pub fn geogrid_to_pyerr(e: ::geogrid::Error) -> PyErr {
     Python::attach(|py| build_geogrid(py, &e).unwrap_or_else(|inner| inner))
 }
 
+/// The exception instance of a `triaxial` error: bad input (a value out of range, a file or dict that does
+/// not parse) is a `ConfigError` naming the field; a genesis step or test stage that did not reach its goal,
+/// or a run stopped by its observer, a `SimulationError` with `test` (`"genesis"` or `"triaxial"`), `stage`
+/// and `detail` (and `cycles`, `limit_field`, `limit` for one that did not converge, `cycle` for one that
+/// was stopped); the engine's and the grid's errors as dem-core's and geogrid's; a file that is not a
+/// pavegrid specimen a `FileError`.
+fn build_triaxial(py: Python<'_>, e: &::triaxial::Error) -> PyResult<PyErr> {
+    use ::triaxial::Error as T;
+    let msg = e.to_string();
+    let test_of = |stage: &str| {
+        if stage.starts_with("genesis") {
+            "genesis"
+        } else {
+            "triaxial"
+        }
+    };
+    match e {
+        T::InvalidParameter {
+            field,
+            value,
+            allowed,
+        } => {
+            let err = PyErr::from_type(config_error_type(py)?.clone(), msg);
+            let v = err.value(py);
+            v.setattr("field", field)?;
+            v.setattr("value", value)?;
+            v.setattr("allowed", allowed)?;
+            Ok(err)
+        }
+        T::Config {
+            source_name,
+            message: _,
+        } => {
+            let err = PyErr::from_type(config_error_type(py)?.clone(), msg);
+            let v = err.value(py);
+            v.setattr("field", py.None())?;
+            v.setattr("value", py.None())?;
+            v.setattr("allowed", py.None())?;
+            v.setattr("source", source_name)?;
+            Ok(err)
+        }
+        T::NotConverged {
+            stage,
+            cycles,
+            limit_field,
+            limit,
+            detail,
+        } => {
+            let err = SimulationError::new_err(msg);
+            let v = err.value(py);
+            v.setattr("test", test_of(stage))?;
+            v.setattr("stage", stage)?;
+            v.setattr("detail", detail)?;
+            v.setattr("cycles", *cycles)?;
+            v.setattr("limit_field", limit_field)?;
+            v.setattr("limit", *limit)?;
+            Ok(err)
+        }
+        T::Stopped { stage, cycle } => {
+            let err = SimulationError::new_err(msg.clone());
+            let v = err.value(py);
+            v.setattr("test", test_of(stage))?;
+            v.setattr("stage", stage)?;
+            v.setattr("detail", msg)?;
+            v.setattr("cycle", *cycle)?;
+            Ok(err)
+        }
+        T::Engine(inner) => build(py, inner),
+        T::Grid(inner) => build_geogrid(py, inner),
+        T::File { path, message: _ } => {
+            let err = PyErr::from_type(file_error_type(py)?.clone(), msg);
+            err.value(py).setattr("path", path.display().to_string())?;
+            Ok(err)
+        }
+    }
+}
+
+/// Converts a `triaxial` error into its Python exception.
+pub fn triaxial_to_pyerr(e: ::triaxial::Error) -> PyErr {
+    Python::attach(|py| build_triaxial(py, &e).unwrap_or_else(|inner| inner))
+}
+
 /// Converts a dem-core error into its Python exception.
 pub fn to_pyerr(e: Error) -> PyErr {
     Python::attach(|py| build(py, &e).unwrap_or_else(|inner| inner))

@@ -15,6 +15,7 @@ mod exceptions;
 mod geogrid;
 mod lea;
 mod model;
+mod triaxial;
 mod watch;
 
 use pyo3::prelude::*;
@@ -45,6 +46,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(cli_main, m)?)?;
     lea::register(m)?;
     geogrid::register(m)?;
+    triaxial::register(m)?;
     // Private: set as an attribute so it stays out of `__all__`.
     m.setattr("_panic_for_tests", wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())

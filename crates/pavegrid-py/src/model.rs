@@ -30,6 +30,11 @@ pub struct PyModel {
 }
 
 impl PyModel {
+    /// Wraps a model made in Rust (a triaxial specimen's, or the state a failed run reached).
+    pub(crate) fn from_inner(inner: Model) -> Self {
+        PyModel { inner }
+    }
+
     /// Dense indices in ascending id order. dem-core reorders balls along a space-filling curve
     /// for locality; Python sees them in the stable order they were added in (ids are assigned
     /// increasing).

@@ -20,9 +20,10 @@ pub const POLL: Duration = Duration::from_millis(50);
 pub type Watched<T> = (std::thread::Result<T>, Option<PyErr>);
 
 /// Runs `work` on a worker thread; call it with the GIL released. `work` gets `report(p)`, which publishes
-/// the progress `p` and returns `false` once the work should stop. `progress(*p)` is called on this thread
-/// with each new value (`first`, if given, is reported before the work's own first report). The caller
-/// decides which of the work's error and the raised exception wins.
+/// the progress `p` (the callback's arguments: numbers, or a stage name and numbers) and returns `false`
+/// once the work should stop. `progress(*p)` is called on this thread with each new value (`first`, if
+/// given, is reported before the work's own first report). The caller decides which of the work's error
+/// and the raised exception wins.
 ///
 /// # Errors
 /// A `RuntimeError` when the worker thread cannot be started.
@@ -32,7 +33,7 @@ pub fn watched<P, T>(
     work: impl FnOnce(&(dyn Fn(P) -> bool + Sync)) -> T + Send,
 ) -> PyResult<Watched<T>>
 where
-    P: Copy + PartialEq + Send + for<'py> PyCallArgs<'py>,
+    P: Clone + PartialEq + Send + for<'py> PyCallArgs<'py>,
     T: Send,
 {
     let stop = AtomicBool::new(false);
@@ -58,13 +59,13 @@ where
         loop {
             let finished = worker.is_finished();
             if py_err.is_none() {
-                let now = latest.lock().ok().and_then(|l| *l);
+                let now = latest.lock().ok().and_then(|l| l.clone());
                 let r = Python::attach(|py| -> PyResult<()> {
                     py.check_signals()?;
-                    if let (Some(cb), Some(p)) = (progress, now)
+                    if let (Some(cb), Some(p)) = (progress, &now)
                         && reported != now
                     {
-                        cb.call1(py, p)?;
+                        cb.call1(py, p.clone())?;
                     }
                     Ok(())
                 });
