@@ -574,7 +574,8 @@ def triaxial_sample_gradation(
     count: int | None = None,
     max_grains: int = 2000000,
 ) -> npt.NDArray[np.float64]:
-    """Diameters (m) filling ``solid_volume`` (m³) as genesis draws them, or exactly ``count``, from ``seed``."""
+    """Diameters (m) filling ``solid_volume`` (m³) as genesis draws them, or exactly ``count``, drawn from
+    ``seed``."""
 
 @final
 class Specimen:

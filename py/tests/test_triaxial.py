@@ -60,8 +60,10 @@ def test_presets_are_listed_and_round_trip():
         assert tx.SpecimenSpec.from_toml(s.to_toml(), name) == s
     ag = tx.preset("ag")
     assert ag["vessel"] == {"shape": "cuboid", "size": [0.12, 0.12, 0.24], "effective_modulus": 500e6}
-    assert "grid" not in ag.data and tx.preset("ag-ss20")["grid"] == {"preset": "ss20"}
-    assert "moisture" not in ag.data and tx.preset("ag-wet")["moisture"] == {"suction": 20e3, "gap": 3e-3}
+    assert "grid" not in ag.data
+    assert tx.preset("ag-ss20")["grid"] == {"preset": "ss20"}
+    assert "moisture" not in ag.data
+    assert tx.preset("ag-wet")["moisture"] == {"suction": 20e3, "gap": 3e-3}
 
 
 def test_spec_from_a_partial_dict_is_completed():
@@ -72,7 +74,8 @@ def test_spec_from_a_partial_dict_is_completed():
         }
     )
     assert s.name == "specimen"
-    assert s["packing"]["seed"] == 10001 and s["test"]["confinement"] == 1e6
+    assert s["packing"]["seed"] == 10001
+    assert s["test"]["confinement"] == 1e6
     assert s["material"]["contact"]["model"] == "hill"
 
 
@@ -86,8 +89,11 @@ def test_example_toml_parses_as_the_ag_preset(tmp_path):
 
 def test_merged_changes_keys_and_removes_sections():
     s = tx.preset("ag-ss20-wet").merged({"packing": {"seed": 7}}, grid=None, moisture=None, name="x")
-    assert s["packing"]["seed"] == 7 and s["packing"]["material_pressure"] == 1e6
-    assert "grid" not in s.data and "moisture" not in s.data and s.name == "x"
+    assert s["packing"]["seed"] == 7
+    assert s["packing"]["material_pressure"] == 1e6
+    assert "grid" not in s.data
+    assert "moisture" not in s.data
+    assert s.name == "x"
     small = small_spec()
     assert small["vessel"]["size"] == [0.08, 0.08, 0.16]
     assert small["test"]["cycles"] == [{"axial_strain": 0.002}]
@@ -127,9 +133,11 @@ def test_percent_passing_of_c5b_is_table_7():
     np.testing.assert_allclose(p, [0.0, 39.0, 93.0, 100.0], atol=1e-9)
     assert tx.percent_passing("c5b", np.full((2, 3), 0.023)).shape == (2, 3)
     u = {"type": "uniform", "d_min": 0.014, "d_max": 0.020}
-    assert tx.percent_passing(u, 0.014) == 0.0 and tx.percent_passing(u, 0.020) == 100.0
+    assert tx.percent_passing(u, 0.014) == 0.0
+    assert tx.percent_passing(u, 0.020) == 100.0
     g = tx.gradation("c5b")
-    assert g["type"] == "bins" and len(g["bins"]) == 8
+    assert g["type"] == "bins"
+    assert len(g["bins"]) == 8
     assert g["range"] == pytest.approx((0.0048, 0.023))
     with pytest.raises(pavegrid.ConfigError, match=r"gradation"):
         tx.percent_passing({"type": "uniform", "d_min": -1.0, "d_max": 0.02}, 0.01)
@@ -141,7 +149,8 @@ def test_sample_gradation_is_reproducible_and_fills_the_volume():
     d = tx.sample_gradation("ag", 1e-3, seed=3)
     assert np.array_equal(d, tx.sample_gradation("ag", 1e-3, seed=3))
     assert not np.array_equal(d, tx.sample_gradation("ag", 1e-3, seed=4))
-    assert d.min() >= 0.014 and d.max() <= 0.020
+    assert d.min() >= 0.014
+    assert d.max() <= 0.020
     assert (np.pi / 6 * d**3).sum() == pytest.approx(1e-3, rel=0.01)
     assert len(tx.sample_gradation("c5b", count=25)) == 25
     with pytest.raises(pavegrid.ConfigError, match="solid_volume"):
@@ -152,23 +161,29 @@ def test_sample_gradation_is_reproducible_and_fills_the_volume():
 
 
 def test_small_genesis(small):
-    s, seen = small
+    s, _seen = small
     r = s.report
-    assert r["grains"] > 0 and s.grain_count == r["grains"]
+    assert r["grains"] > 0
+    assert s.grain_count == r["grains"]
     assert 0.3 < r["porosity"] < 0.5
     assert s.porosity == r["porosity"]
-    assert s.name == "ag" and s.spec == small_spec() and not s.has_grid
+    assert s.name == "ag"
+    assert s.spec == small_spec()
+    assert not s.has_grid
     x, radii = s.ball_positions(), s.ball_radii()
-    assert x.shape == (r["grains"], 3) and radii.shape == (r["grains"],)
+    assert x.shape == (r["grains"], 3)
+    assert radii.shape == (r["grains"],)
     assert np.all(np.abs(x) < [0.05, 0.05, 0.09])
     assert np.all((radii >= 0.007) & (radii <= 0.010))
     assert set(s.ball_groups()) == {"grain"}
     assert [st["step"] for st in r["steps"]] == [3, 4]
     checks = s.checks()  # the AG preset's figures (this small specimen is not expected to meet them)
     assert [c.quantity for c in checks][:2] == ["grains", "porosity (three spheres)"]
-    assert checks[0].computed == r["grains"] and checks[0].published == 550.0
+    assert checks[0].computed == r["grains"]
+    assert checks[0].published == 550.0
     m = s.model()
-    assert isinstance(m, pavegrid.Model) and len(m) == r["grains"]
+    assert isinstance(m, pavegrid.Model)
+    assert len(m) == r["grains"]
     assert "Specimen" in repr(s)
 
 
@@ -185,17 +200,22 @@ def test_small_test(tested, small):
     assert isinstance(r, tx.TestResult)
     assert len(r.cycles) == 1
     c = r.cycles[0]
-    assert c["resilient_modulus"] > 0 and c["cycle"] == 1
+    assert c["resilient_modulus"] > 0
+    assert c["cycle"] == 1
     assert c["strain_peak"] >= 0.002
     np.testing.assert_array_equal(r.resilient_moduli, [c["resilient_modulus"]])
     assert set(r.samples) == set(tx.SAMPLE_LABELS)
     lengths = {len(v) for v in r.samples.values()}
-    assert len(lengths) == 1 and lengths.pop() > 10
-    assert r.confinement == 1e6 and r.strain_rate == 0.2 and r.wet_contacts == 0
+    assert len(lengths) == 1
+    assert lengths.pop() > 10
+    assert r.confinement == 1e6
+    assert r.strain_rate == 0.2
+    assert r.wet_contacts == 0
     assert len(r.initial_dimensions) == 4
     assert [ch.quantity for ch in r.checks] == ["resilient modulus, 1 % cycle"]
     assert r.checks[0].computed == pytest.approx(c["resilient_modulus"] / 1e6)
-    assert seen and any(st.startswith("test cycle 1") for st, _, _ in seen)
+    assert seen
+    assert any(st.startswith("test cycle 1") for st, _, _ in seen)
     # In place: the worked specimen moved on, the original (copied before) did not.
     s, _ = small
     assert work.model().cycle_count > s.model().cycle_count
@@ -204,7 +224,8 @@ def test_small_test(tested, small):
 
 def test_test_file_is_written_and_loads(tested):
     r, work, _ = tested
-    assert r.out is not None and os.path.exists(r.out)
+    assert r.out is not None
+    assert os.path.exists(r.out)
     back = tx.Specimen.load(r.out)
     assert back.report == work.report
     np.testing.assert_array_equal(back.ball_positions(), work.ball_positions())
@@ -229,7 +250,8 @@ def test_save_load_round_trip(small, tmp_path):
 def test_copy_is_independent(small):
     s, _ = small
     for c in (s.copy(), copy.copy(s), copy.deepcopy(s)):
-        assert c is not s and c.native is not s.native
+        assert c is not s
+        assert c.native is not s.native
         assert c.report == s.report
 
 
@@ -250,9 +272,11 @@ def test_a_genesis_that_cannot_converge_is_a_simulation_error():
     with pytest.raises(pavegrid.SimulationError, match=r"packing\.max_cycles") as e:
         tx.genesis(spec)
     assert e.value.test == "genesis"
-    assert e.value.limit_field == "packing.max_cycles" and e.value.limit == 200
+    assert e.value.limit_field == "packing.max_cycles"
+    assert e.value.limit == 200
     assert e.value.stage.startswith("genesis step")
-    assert isinstance(e.value.model, pavegrid.Model) and len(e.value.model) > 0
+    assert isinstance(e.value.model, pavegrid.Model)
+    assert len(e.value.model) > 0
 
 
 @pytest.mark.skipif(not hasattr(signal, "pthread_kill"), reason="needs POSIX signals")
@@ -307,7 +331,9 @@ def test_public_names():
 
 @pytest.fixture
 def agg():
-    mpl = pytest.importorskip("matplotlib", reason="matplotlib is not installed (pip install 'pavegrid[plot]')")
+    mpl = pytest.importorskip(
+        "matplotlib", reason="matplotlib is not installed (pip install 'pavegrid[plot]')"
+    )
     mpl.use("Agg")
     import matplotlib.pyplot as plt
 
