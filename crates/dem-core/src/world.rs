@@ -373,10 +373,15 @@ impl Model {
             .collect())
     }
 
-    /// Sets the fixity of a ball.
+    /// Sets the fixity of a ball. A fixed component sets no time-step limit, so the step is
+    /// re-estimated before the next cycle when a fixity changes.
     pub fn set_fixity(&mut self, id: u64, fix: Fixity) -> Result<()> {
         let i = self.index_of(id)?;
-        self.balls.fix[i] = fix;
+        if self.balls.fix[i] != fix {
+            self.balls.fix[i] = fix;
+            self.check_dt = true;
+            self.needs_dt_init = true;
+        }
         Ok(())
     }
 

@@ -300,10 +300,10 @@ impl Gradation {
                 let fine = p_cut / 100.0;
                 match fines {
                     Fines::Lump => {
-                        if fine > 0.0 {
-                            if let Some(b) = bins.first_mut() {
-                                b.fraction += fine;
-                            }
+                        if fine > 0.0
+                            && let Some(b) = bins.first_mut()
+                        {
+                            b.fraction += fine;
                         }
                     }
                     Fines::Drop => {

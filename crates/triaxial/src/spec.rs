@@ -541,7 +541,7 @@ impl SpecimenSpec {
                 "ag",
                 hill,
                 PackingSpec::default(),
-                (base == "ag-ss20").then(|| "ss20"),
+                (base == "ag-ss20").then_some("ss20"),
                 TestSpec::default(),
                 MoistureSpec {
                     suction: 20e3,
@@ -575,7 +575,7 @@ impl SpecimenSpec {
                     material_pressure: 150e3,
                     ..PackingSpec::default()
                 },
-                (base == "c5q-ss20").then(|| "ss20_c5q"),
+                (base == "c5q-ss20").then_some("ss20_c5q"),
                 TestSpec {
                     confinement: 150e3,
                     cycles: vec![CycleSpec::strain(2e-4)],
@@ -729,14 +729,14 @@ impl SpecimenSpec {
             true,
             true,
         )?;
-        if let Some(n) = p.grain_count {
-            if n == 0 || n > p.max_grains {
-                return Err(Error::invalid(
-                    "packing.grain_count",
-                    n,
-                    format!("must lie in [1, packing.max_grains = {}]", p.max_grains),
-                ));
-            }
+        if let Some(n) = p.grain_count
+            && (n == 0 || n > p.max_grains)
+        {
+            return Err(Error::invalid(
+                "packing.grain_count",
+                n,
+                format!("must lie in [1, packing.max_grains = {}]", p.max_grains),
+            ));
         }
         check_non_negative("packing.packing_friction", p.packing_friction, "")?;
         check_positive("packing.max_wall_velocity", p.max_wall_velocity, " m/s")?;

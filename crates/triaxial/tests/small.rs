@@ -1,0 +1,219 @@
+//! Small specimens (the AG material in an 80 × 80 × 160 mm vessel, ≈ 160 grains) for what does
+//! not need the memo's size: determinism across threads and across a restart between genesis
+//! and test, stress-controlled cycles, several cycles, moisture, and bad input.
+
+use triaxial::spec::{CycleSpec, MoistureSpec, Vessel};
+use triaxial::{Error, RunOptions, SpecimenSpec, genesis, triaxial_test};
+
+fn small() -> SpecimenSpec {
+    let mut s = SpecimenSpec::preset("ag").unwrap();
+    s.name = "small".into();
+    s.vessel = Vessel::Cuboid {
+        size: [0.08, 0.08, 0.16],
+        effective_modulus: 500e6,
+    };
+    s.test.cycles = vec![CycleSpec::strain(1e-3), CycleSpec::strain(2e-3)];
+    s.test.strain_rate = 0.2;
+    s
+}
+
+fn bits(r: &triaxial::TestResult) -> Vec<u64> {
+    r.samples
+        .iter()
+        .flat_map(|row| row.iter().map(|v| v.to_bits()))
+        .collect()
+}
+
+fn positions(s: &triaxial::Specimen) -> Vec<u64> {
+    s.model
+        .balls()
+        .pos
+        .iter()
+        .flat_map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
+        .collect()
+}
+
+#[test]
+fn genesis_and_test_are_bitwise_identical_at_one_and_two_threads_and_across_a_restart() {
+    let spec = small();
+    let g1 = genesis(&spec, &RunOptions { threads: Some(1) }).unwrap();
+    let g2 = genesis(&spec, &RunOptions { threads: Some(2) }).unwrap();
+    assert_eq!(positions(&g1), positions(&g2));
+    assert_eq!(g1.report, g2.report);
+    let (mut a, mut b) = (g1.clone(), g2.clone());
+    let ra = triaxial_test(&mut a).unwrap();
+    let rb = triaxial_test(&mut b).unwrap();
+    assert_eq!(bits(&ra), bits(&rb));
+    assert_eq!(positions(&a), positions(&b));
+
+    // Restart: the specimen through its HDF5 file gives the same test, bit for bit.
+    let dir = std::env::temp_dir().join(format!("triaxial-restart-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("specimen.h5");
+    triaxial::io::save_specimen(&g1, &path).unwrap();
+    let mut loaded = triaxial::io::load_specimen(&path).unwrap();
+    assert_eq!(loaded.report, g1.report);
+    assert_eq!(loaded.spec, g1.spec);
+    loaded.model.set_threads(Some(2)).unwrap();
+    let rl = triaxial_test(&mut loaded).unwrap();
+    assert_eq!(bits(&rl), bits(&ra));
+    assert_eq!(positions(&loaded), positions(&a));
+    // The test file carries the final state and reads back as a specimen.
+    let tpath = dir.join("triaxial.h5");
+    triaxial::io::save_test(&a, &ra, &tpath).unwrap();
+    let after = triaxial::io::load_specimen(&tpath).unwrap();
+    assert_eq!(positions(&after), positions(&a));
+    std::fs::remove_dir_all(&dir).ok();
+
+    // Two strain-controlled cycles, each with a modulus and unloading to q = 0.
+    assert_eq!(ra.cycles.len(), 2);
+    for c in &ra.cycles {
+        assert!(
+            c.resilient_modulus > 0.0 && c.deviator_end <= 0.0 && c.recoverable_strain > 0.0,
+            "{c:?}"
+        );
+    }
+    assert!(ra.cycles[1].strain_peak >= 2e-3);
+}
+
+#[test]
+fn stress_controlled_cycles_turn_at_their_deviator_stresses() {
+    let mut spec = small();
+    spec.test.cycles = vec![
+        CycleSpec::stress(50e3, 400e3),
+        CycleSpec::stress(50e3, 400e3),
+    ];
+    let mut s = genesis(&spec, &RunOptions::default()).unwrap();
+    let r = triaxial_test(&mut s).unwrap();
+    for c in &r.cycles {
+        assert!(c.stress_controlled);
+        assert!(c.deviator_peak >= 400e3 && c.deviator_peak < 450e3, "{c:?}");
+        assert!(c.deviator_end <= 50e3 && c.deviator_end > 0.0, "{c:?}");
+        assert!(c.resilient_modulus > 0.0);
+    }
+    // The second repetition of the same sequence is stiffer or as stiff and has less
+    // permanent strain (shakedown).
+    assert!(r.cycles[1].permanent_strain < r.cycles[0].permanent_strain);
+}
+
+#[test]
+fn moisture_makes_bridges_and_linear_material_refuses_it() {
+    let mut spec = small();
+    spec.moisture = Some(MoistureSpec {
+        suction: 20e3,
+        gap: 3e-3,
+    });
+    spec.test.cycles = vec![CycleSpec::strain(1e-3)];
+    let mut s = genesis(&spec, &RunOptions::default()).unwrap();
+    let r = triaxial_test(&mut s).unwrap();
+    assert!(
+        r.wet_contacts > s.report.grain_grain_contacts,
+        "{}",
+        r.wet_contacts
+    );
+
+    spec.material.contact = triaxial::spec::GrainContact::Linear {
+        effective_modulus: 500e6,
+        stiffness_ratio: 1.5,
+    };
+    let mut s = genesis(&spec, &RunOptions::default()).unwrap();
+    let e = triaxial_test(&mut s).unwrap_err().to_string();
+    assert!(e.contains("moisture") && e.contains("hill"), "{e}");
+}
+
+#[test]
+fn bad_input_is_a_clear_error_naming_the_field() {
+    let err = |s: &SpecimenSpec| match genesis(s, &RunOptions::default()) {
+        Err(e) => (e.is_config(), e.to_string()),
+        Ok(_) => panic!("accepted"),
+    };
+    // A gradation whose fractions do not sum to 1.
+    let mut s = small();
+    s.material.gradation = triaxial::spec::GradationChoice::Bins {
+        bins: vec![
+            triaxial::gradation::Bin {
+                d_lower: 0.014,
+                d_upper: 0.017,
+                fraction: 0.5,
+            },
+            triaxial::gradation::Bin {
+                d_lower: 0.017,
+                d_upper: 0.020,
+                fraction: 0.4,
+            },
+        ],
+    };
+    let (cfg, e) = err(&s);
+    assert!(
+        cfg && e.contains("material.gradation.bins[*].fraction"),
+        "{e}"
+    );
+    // A cloud porosity that cannot hold the grains.
+    let mut s = small();
+    s.packing.cloud_porosity = 0.2;
+    let (cfg, e) = err(&s);
+    assert!(
+        cfg && e.contains("packing.cloud_porosity") && e.contains("cannot fit"),
+        "{e}"
+    );
+    // A grid that does not fit the vessel.
+    let mut s = small();
+    s.grid = Some(triaxial::spec::GridChoice {
+        preset: Some("ss20".into()),
+        spec: None,
+    });
+    let (cfg, e) = err(&s);
+    assert!(
+        cfg && e.starts_with("grid") && e.contains("fit inside the vessel"),
+        "{e}"
+    );
+    // Grains larger than the vessel.
+    let mut s = small();
+    s.vessel = Vessel::Cuboid {
+        size: [0.015, 0.1, 0.1],
+        effective_modulus: 500e6,
+    };
+    let (cfg, e) = err(&s);
+    assert!(cfg && e.contains("material.gradation"), "{e}");
+    // A target strain <= 0, a confinement <= 0.
+    let mut s = small();
+    s.test.cycles = vec![CycleSpec::strain(-0.01)];
+    let e = s.validate().unwrap_err().to_string();
+    assert!(e.contains("test.cycles[0].axial_strain"), "{e}");
+    let mut s = small();
+    s.test.confinement = 0.0;
+    let e = s.validate().unwrap_err().to_string();
+    assert!(e.contains("test.confinement") && e.contains("> 0"), "{e}");
+    // An unknown preset.
+    let e = SpecimenSpec::preset("agg").unwrap_err();
+    assert!(
+        matches!(e, Error::InvalidParameter { .. }) && e.to_string().contains("c5q-ss20"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_step_that_does_not_converge_says_so_and_keeps_the_state() {
+    let mut spec = small();
+    spec.packing.max_cycles = 300;
+    match triaxial::genesis_observed(&spec, &RunOptions::default(), &mut |_| true) {
+        Err((e @ Error::NotConverged { .. }, Some(model))) => {
+            let t = e.to_string();
+            assert!(t.contains("packing.max_cycles") && t.contains("300"), "{t}");
+            assert!(model.cycle_count() > 0 && model.ball_count() > 0);
+        }
+        Err((e, m)) => panic!("{e} (model kept: {})", m.is_some()),
+        Ok(_) => panic!("converged in 300 cycles"),
+    }
+    // Stopping through the observer.
+    let mut n = 0;
+    match triaxial::genesis_observed(&small(), &RunOptions::default(), &mut |_| {
+        n += 1;
+        n < 3
+    }) {
+        Err((Error::Stopped { stage, .. }, Some(_))) => {
+            assert!(stage.contains("step 3"), "{stage}")
+        }
+        other => panic!("{:?}", other.err().map(|e| e.0.to_string())),
+    }
+}
