@@ -177,10 +177,8 @@ def test_small_genesis(small):
     assert np.all((radii >= 0.007) & (radii <= 0.010))
     assert set(s.ball_groups()) == {"grain"}
     assert [st["step"] for st in r["steps"]] == [3, 4]
-    checks = s.checks()  # the AG preset's figures (this small specimen is not expected to meet them)
-    assert [c.quantity for c in checks][:2] == ["grains", "porosity (three spheres)"]
-    assert checks[0].computed == r["grains"]
-    assert checks[0].published == 550.0
+    # The report's figures belong to the unchanged preset only: this is "ag" in a smaller vessel.
+    assert s.checks() == []
     m = s.model()
     assert isinstance(m, pavegrid.Model)
     assert len(m) == r["grains"]
@@ -212,8 +210,7 @@ def test_small_test(tested, small):
     assert r.strain_rate == 0.2
     assert r.wet_contacts == 0
     assert len(r.initial_dimensions) == 4
-    assert [ch.quantity for ch in r.checks] == ["resilient modulus, 1 % cycle"]
-    assert r.checks[0].computed == pytest.approx(c["resilient_modulus"] / 1e6)
+    assert r.checks == []  # a changed preset is not compared with the report
     assert seen
     assert any(st.startswith("test cycle 1") for st, _, _ in seen)
     # In place: the worked specimen moved on, the original (copied before) did not.

@@ -394,7 +394,7 @@ pub(crate) fn genesis(a: &GenesisArgs) -> CmdResult<i32> {
         program("genesis")
     );
     print_genesis(&s, secs);
-    let checks = triaxial::published::genesis_checks(&spec.name, &s.report);
+    let checks = triaxial::published::genesis_checks(&spec, &s.report);
     let missed = print_checks(&checks);
     write_specimen_files(&s, &dir, "genesis", &source, &checks)?;
     println!(
@@ -447,7 +447,7 @@ pub(crate) fn triaxial(a: &TriaxialArgs) -> CmdResult<i32> {
     let mut checks = Vec::new();
     if let Some(secs) = gsecs {
         print_genesis(&specimen, secs);
-        checks = triaxial::published::genesis_checks(&specimen.spec.name, &specimen.report);
+        checks = triaxial::published::genesis_checks(&specimen.spec, &specimen.report);
         write_specimen_files(&specimen, &dir, "triaxial", &source, &checks)?;
     }
     let started = Instant::now();
@@ -504,7 +504,7 @@ pub(crate) fn triaxial(a: &TriaxialArgs) -> CmdResult<i32> {
                 .map_or("-".to_string(), |e| format!("{e:.4e}"))
         );
     }
-    checks.extend(triaxial::published::test_checks(&specimen.spec.name, &r));
+    checks.extend(triaxial::published::test_checks(&specimen.spec, &r));
     let missed = print_checks(&checks);
     triaxial::io::save_test(&specimen, &r, &dir.join("triaxial.h5"))?;
     triaxial::io::write_text(&dir.join("samples.csv"), &triaxial::io::samples_csv(&r))?;

@@ -271,7 +271,7 @@ impl PySpecimen {
     fn checks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         checks_list(
             py,
-            &published::genesis_checks(&self.inner.spec.name, &self.inner.report),
+            &published::genesis_checks(&self.inner.spec, &self.inner.report),
         )
     }
 
@@ -421,7 +421,7 @@ fn test_dict<'py>(py: Python<'py>, s: &Specimen, r: &TestResult) -> PyResult<Bou
     d.set_item("samples", samples)?;
     d.set_item(
         "checks",
-        checks_list(py, &published::test_checks(&s.spec.name, r))?,
+        checks_list(py, &published::test_checks(&s.spec, r))?,
     )?;
     Ok(d)
 }

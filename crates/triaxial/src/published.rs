@@ -12,7 +12,21 @@
 use dem_core::report::Check;
 
 use crate::genesis::GenesisReport;
+use crate::spec::SpecimenSpec;
 use crate::test::TestResult;
+
+/// The preset a spec is, when its genesis inputs (vessel, material, packing, grid) are exactly
+/// the preset of its name: a preset changed but kept under its name is not compared with the
+/// report.
+fn preset_of(spec: &SpecimenSpec, with_test: bool) -> Option<&str> {
+    let p = SpecimenSpec::preset(&spec.name).ok()?;
+    let same = p.vessel == spec.vessel
+        && p.material == spec.material
+        && p.packing == spec.packing
+        && p.grid == spec.grid
+        && (!with_test || (p.moisture == spec.moisture && p.test == spec.test));
+    same.then_some(spec.name.as_str())
+}
 
 fn check(
     problem: &'static str,
@@ -54,8 +68,12 @@ fn problem(preset: &str) -> Option<&'static str> {
     })
 }
 
-/// The published genesis figures of a preset (none for other specimens).
-pub fn genesis_checks(preset: &str, r: &GenesisReport) -> Vec<Check> {
+/// The published genesis figures of a preset (none for other specimens, nor for a preset whose
+/// genesis inputs were changed).
+pub fn genesis_checks(spec: &SpecimenSpec, r: &GenesisReport) -> Vec<Check> {
+    let Some(preset) = preset_of(spec, false) else {
+        return Vec::new();
+    };
     let Some(p) = problem(preset) else {
         return Vec::new();
     };
@@ -134,8 +152,11 @@ pub fn genesis_checks(preset: &str, r: &GenesisReport) -> Vec<Check> {
     }
 }
 
-/// The published test figures of a preset.
-pub fn test_checks(preset: &str, r: &TestResult) -> Vec<Check> {
+/// The published test figures of a preset (none when anything of the preset was changed).
+pub fn test_checks(spec: &SpecimenSpec, r: &TestResult) -> Vec<Check> {
+    let Some(preset) = preset_of(spec, true) else {
+        return Vec::new();
+    };
     let Some(p) = problem(preset) else {
         return Vec::new();
     };
@@ -174,5 +195,26 @@ pub fn test_checks(preset: &str, r: &TestResult) -> Vec<Check> {
             )]
         }
         _ => Vec::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_an_unchanged_preset_is_compared_with_the_report() {
+        let ag = SpecimenSpec::preset("ag").unwrap();
+        assert_eq!(preset_of(&ag, true), Some("ag"));
+        let mut small = ag.clone();
+        small.packing.seed = 3;
+        assert_eq!(preset_of(&small, false), None);
+        let mut slow = ag.clone();
+        slow.test.strain_rate = 0.025;
+        assert_eq!(preset_of(&slow, false), Some("ag"));
+        assert_eq!(preset_of(&slow, true), None);
+        let mut other = ag;
+        other.name = "mine".into();
+        assert_eq!(preset_of(&other, false), None);
     }
 }
