@@ -1,5 +1,5 @@
 //! Runs a preset's genesis and test and prints what they report, with times:
-//! `cargo run --release -p triaxial --example run -- ag [strain_rate] [threads]`.
+//! `cargo run --release -p triaxial --example run -- ag [strain_rate] [threads] [seed] [timestep_interval]`.
 use std::time::Instant;
 
 fn main() -> Result<(), triaxial::Error> {
@@ -10,6 +10,12 @@ fn main() -> Result<(), triaxial::Error> {
         spec.test.strain_rate = r.parse().expect("strain rate");
     }
     let threads = args.get(3).map(|t| t.parse().expect("threads"));
+    if let Some(seed) = args.get(4) {
+        spec.packing.seed = seed.parse().expect("seed");
+    }
+    if let Some(k) = args.get(5) {
+        spec.packing.timestep_interval = k.parse().expect("timestep interval");
+    }
     let t0 = Instant::now();
     let mut last = String::new();
     let mut obs = |p: &triaxial::StageProgress| {

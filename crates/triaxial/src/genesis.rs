@@ -235,6 +235,7 @@ fn genesis_inner(
     let params = SimParams {
         local_damping: spec.material.local_damping,
         time_step: TimeStep::AUTO,
+        timestep_interval: p.timestep_interval,
         // The cloud has large grain-grain overlaps by design (memo line 2370), and its
         // relaxation pushes grains into the fixed grid: no overlap guard until step 3 is done.
         max_overlap_ratio: 1e3,

@@ -30,8 +30,9 @@
 //! | --- | --- | --- |
 //! | AG grains, porosity, grain-grain contacts (`tests/ag.rs`) | ≈ 550, 0.379, 1362 | 549, 0.382, 1385 |
 //! | AG resilient modulus, one cycle to 1 % at 1 MPa | 239 MPa | 238.6 MPa (at half the rate 237.5) |
-//! | AG_SS20 grains, porosity, contacts, grid-grain contacts, bonds (`tests/ag_ss20.rs`) | ≈ 550, 0.379, 1328, 421, 2388 | 549, 0.373, 1371, 396, 2388 |
-//! | AG_SS20 grid strain energy at the end of genesis | 4.4 J | 5.2 J |
+//! | AG_SS20 grains, porosity, contacts, grid-grain contacts, bonds (`tests/ag_ss20.rs`) | ≈ 550, 0.379, 1328, 421, 2388 | 549, 0.374, 1371, 411, 2388 |
+//! | AG_SS20 grid strain energy at the end of genesis | 4.4 J | 4.48 J |
+//! | AG_SS20 resilient modulus, 1 % at 0.2 /s (AG at the same rate) | similar to AG | 239.1 MPa (241.4) |
 //!
 //! # Where the memo is silent
 //!

@@ -290,6 +290,13 @@ pub struct PackingSpec {
     /// this many cycles (PFC's `calm`; 0: never) (default: 10). Without it the energy stored in
     /// the cloud's overlaps flings grains through the fixed grid.
     pub calm_interval: u64,
+    /// Cycles between re-estimates of the automatic time step, in genesis and the test, ≥ 1
+    /// (default: 1, as PFC). The re-estimate costs about two thirds of a cycle of a specimen, so
+    /// 10 runs two to three times faster; it also changes the random realization (measured on
+    /// AG seeds 1-3 and 10001 at 0.1 /s: M_r 234, 257, 247, 239 MPa with 1 and 242, 231, 229,
+    /// 207 MPa with 10, mean 244 against 227 MPa; porosity 0.377 against 0.373 — within the
+    /// seed scatter, but not shown to be free of bias, hence the default).
+    pub timestep_interval: u64,
 }
 
 impl Default for PackingSpec {
@@ -308,6 +315,7 @@ impl Default for PackingSpec {
             check_interval: 100,
             max_grains: 2_000_000,
             calm_interval: 10,
+            timestep_interval: 1,
         }
     }
 }
@@ -744,6 +752,13 @@ impl SpecimenSpec {
         if p.check_interval == 0 {
             return Err(Error::invalid("packing.check_interval", 0, "must be >= 1"));
         }
+        if p.timestep_interval == 0 {
+            return Err(Error::invalid(
+                "packing.timestep_interval",
+                0,
+                "must be >= 1",
+            ));
+        }
         if let Some(gc) = &self.grid {
             let gs = gc.resolve()?;
             gs.validate()?;
@@ -867,6 +882,7 @@ servo_gain = 0.5
 check_interval = 100
 max_grains = 2000000
 calm_interval = 10               # step 3: velocities zeroed every 10 cycles (PFC's calm)
+timestep_interval = 1            # cycles between re-estimates of the automatic time step
 
 # [grid]                         # an embedded grid set: a geogrid preset, or [grid.spec] with Table 1 keys
 # preset = "ss20"

@@ -7,8 +7,9 @@
 //! 26). Tolerances: the (grains ± 10, porosity ± 0.015, contacts ± 10 %, M_r ± 15 %).
 //! Inputs the memo leaves out and that we chose: the measurement spheres
 //! (`triaxial::vessel::measurement_spheres`), the strain rate (0.05 /s, checked quasi-static
-//! below: halving it changes M_r by < 2 %), the platen ramp (5 % of the leg) and the calm
-//! interval of the cloud's relaxation (10 cycles).
+//! below: halving it changes M_r by < 2 %), the platen ramp (5 % of the leg), the calm
+//! interval of the cloud's relaxation (10 cycles). A packing is one random draw: the modulus is also checked as the mean of three
+//! seeds.
 
 use triaxial::{RunOptions, SpecimenSpec, genesis, triaxial_test};
 
@@ -78,6 +79,26 @@ fn ag_genesis_and_the_one_percent_cycle_match_the_memo() {
         "M_r {}",
         c.resilient_modulus
     );
+    // One packing is one draw: the modulus scatters from seed to seed (234-257 MPa measured
+    // over seeds 1-3 and 10001 at 0.1 /s). The mean over the preset's seed and two more is held to the
+    // same 15 %.
+    let mut moduli = vec![c.resilient_modulus];
+    for seed in [1, 2] {
+        let mut sp = spec.clone();
+        sp.packing.seed = seed;
+        let mut s = genesis(&sp, &RunOptions::default()).unwrap();
+        moduli.push(triaxial_test(&mut s).unwrap().cycles[0].resilient_modulus);
+    }
+    let mean = moduli.iter().sum::<f64>() / moduli.len() as f64;
+    eprintln!(
+        "AG M_r over seeds 10001, 1, 2: {:?} MPa, mean {:.1} MPa",
+        moduli
+            .iter()
+            .map(|m| (m / 1e5).round() / 10.0)
+            .collect::<Vec<_>>(),
+        mean / 1e6
+    );
+    assert!(rel(mean, 239e6) <= 0.15, "mean M_r {mean}");
     assert!(
         c.strain_peak >= 0.01 && c.strain_peak < 0.0101,
         "{}",
