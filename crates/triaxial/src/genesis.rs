@@ -557,7 +557,12 @@ pub(crate) fn run_step(
     history: &mut Vec<[f64; 3]>,
 ) -> Result<StepRecord> {
     let p = &spec.packing;
-    let stage = format!("genesis step {step} ({name})");
+    // Step 0 is the test's consolidation to the confinement (same goal as step 4).
+    let stage = if step == 0 {
+        format!("test: {name}")
+    } else {
+        format!("genesis step {step} ({name})")
+    };
     let start = model.cycle_count();
     let mut outcome: Result<Option<(f64, f64)>> = Ok(None);
     let mut stopped = false;

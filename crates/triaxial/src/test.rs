@@ -377,7 +377,6 @@ pub fn triaxial_test_observed(
         }
         cycles.push(cycle_result(ci + 1, c, &samples, ends, legs_cycles));
     }
-    let _ = cons;
     Ok(TestResult {
         name: spec.name.clone(),
         confinement: t.confinement,

@@ -63,7 +63,11 @@ fn ag_ss20_genesis_and_test_match_the_memo_beside_ag() {
     );
     assert_eq!(r.grid_balls, 1143);
     assert_eq!(r.grid_bonds_intact, 2388);
-    assert!(rel(r.grid_strain_energy, 4.4) <= 0.25, "E_g {}", r.grid_strain_energy);
+    assert!(
+        rel(r.grid_strain_energy, 4.4) <= 0.25,
+        "E_g {}",
+        r.grid_strain_energy
+    );
     assert_eq!(
         r.steps.iter().map(|s| s.step).collect::<Vec<_>>(),
         vec![3, 4, 5]
