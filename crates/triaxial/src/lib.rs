@@ -1,8 +1,8 @@
 //! # triaxial
 //!
 //! The laboratory of pavegrid: grain-size distributions ([`gradation`]), material genesis by
-//! boundary contraction with an embedded geogrid ([`genesis`]), moisture, and load-unload
-//! triaxial tests with the resilient modulus per cycle ([`test`]), on dem-core and geogrid.
+//! boundary contraction with an embedded geogrid ([`mod@genesis`]), moisture, and load-unload
+//! triaxial tests with the resilient modulus per cycle ([`mod@test`]), on dem-core and geogrid.
 //!
 //! ```text
 //! SpecimenSpec (TOML | preset) ─► genesis() ─► Specimen (model + grid + GenesisReport)
@@ -15,7 +15,7 @@
 //! 2486-2496 for the test) and the hill memo §2.3 (lines 3071-3124); every choice the memos leave
 //! open is stated where it is made (measurement spheres in [`vessel::measurement_spheres`], the
 //! C5Q gradation in [`gradation::Gradation::preset`], the presets in
-//! [`spec::SpecimenSpec::preset`], the platen ramp and the modulus in [`test`]).
+//! [`spec::SpecimenSpec::preset`], the platen ramp and the modulus in [`mod@test`]).
 //!
 //! Library code never prints: progress reaches an observer ([`genesis::StageProgress`]) that
 //! may stop the run ([`Error::Stopped`]); a stage that does not converge within its cycle limit
