@@ -349,7 +349,7 @@ fn out_dir(input: &Input, default: &str) -> CmdResult<PathBuf> {
     Ok(dir)
 }
 
-fn program(subcommand: &str) -> String {
+pub(crate) fn program(subcommand: &str) -> String {
     format!("pavegrid {} {subcommand}", env!("CARGO_PKG_VERSION"))
 }
 
@@ -383,7 +383,7 @@ fn csv(labels: &[&str], rows: &[Vec<f64>]) -> String {
 }
 
 /// The checks as JSON, each with its error and verdict.
-fn checks_json(checks: &[Check]) -> Value {
+pub(crate) fn checks_json(checks: &[Check]) -> Value {
     Value::Array(
         checks
             .iter()

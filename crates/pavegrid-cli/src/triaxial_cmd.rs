@@ -17,11 +17,12 @@
 //! (a step that does not converge, an unstable run) exits 3 and keeps the state it reached in
 //! `<out>/failed_state.h5`; a file that cannot be read or written exits 4.
 
+use crate::geogrid_cmd::{checks_json, program};
 use crate::progress::Delayed;
 use crate::svg::{Plot, Series, Style};
 use clap::Args;
 use dem_core::report::Check;
-use serde_json::{Value, json};
+use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use triaxial::{SpecimenSpec, StageProgress};
@@ -135,10 +136,6 @@ pub(crate) fn finish(res: CmdResult<i32>) -> i32 {
     }
 }
 
-fn program(sub: &str) -> String {
-    format!("pavegrid {} {sub}", env!("CARGO_PKG_VERSION"))
-}
-
 /// The spec from the file or the preset, with where it came from.
 fn load(sub: &str, input: &Input) -> CmdResult<(SpecimenSpec, Option<String>, String)> {
     match &input.spec {
@@ -205,22 +202,6 @@ fn observer(p: &Delayed) -> impl FnMut(&StageProgress) -> bool + Send + '_ {
         }
         true
     }
-}
-
-fn checks_json(checks: &[Check]) -> Value {
-    Value::Array(
-        checks
-            .iter()
-            .map(|c| {
-                let mut v = serde_json::to_value(c).unwrap_or(Value::Null);
-                if let Value::Object(m) = &mut v {
-                    m.insert("error".into(), json!(c.error()));
-                    m.insert("pass".into(), json!(c.passes()));
-                }
-                v
-            })
-            .collect(),
-    )
 }
 
 fn print_checks(checks: &[Check]) -> usize {

@@ -334,6 +334,7 @@ fn genesis_inner(
         3,
         "relax the cloud, μ = 0",
         StepGoal::Relax,
+        (PACKING_LIMIT, p.max_cycles),
         observer,
         &mut history,
     )?;
@@ -354,14 +355,7 @@ fn genesis_inner(
     })?;
     // Step 4: μ_CA, servo to P_m.
     set_grain_friction(model, spec, p.packing_friction)?;
-    for &w in &walls.all() {
-        let name = model.walls()[w].name.clone();
-        model.set_servo(Servo {
-            gain: p.servo_gain,
-            max_velocity: p.max_wall_velocity,
-            ..Servo::new(&name, p.material_pressure)
-        })?;
-    }
+    servo_all(model, &walls, spec, p.material_pressure)?;
     let name4 = if grid.is_some() {
         "servo to P_m, μ = μ_CA, grid fixed"
     } else {
@@ -374,6 +368,7 @@ fn genesis_inner(
         4,
         name4,
         StepGoal::Pressure(p.material_pressure),
+        (PACKING_LIMIT, p.max_cycles),
         observer,
         &mut history,
     )?);
@@ -387,6 +382,7 @@ fn genesis_inner(
             5,
             "grid freed, servo to P_m again",
             StepGoal::Pressure(p.material_pressure),
+            (PACKING_LIMIT, p.max_cycles),
             observer,
             &mut history,
         )?);
@@ -525,6 +521,27 @@ fn place_cloud(
     Ok(out)
 }
 
+/// The key path of the packing steps' cycle limit.
+const PACKING_LIMIT: &str = "packing.max_cycles";
+
+/// Servos every wall of the vessel to `target` (Pa) with the packing's gain and v_lim.
+pub(crate) fn servo_all(
+    model: &mut Model,
+    walls: &VesselWalls,
+    spec: &SpecimenSpec,
+    target: f64,
+) -> Result<()> {
+    for &w in &walls.all() {
+        let name = model.walls()[w].name.clone();
+        model.set_servo(Servo {
+            gain: spec.packing.servo_gain,
+            max_velocity: spec.packing.max_wall_velocity,
+            ..Servo::new(&name, target)
+        })?;
+    }
+    Ok(())
+}
+
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum StepGoal {
     /// Mean stress near zero or static equilibrium.
@@ -553,10 +570,12 @@ pub(crate) fn run_step(
     step: u8,
     name: &str,
     goal: StepGoal,
+    limit: (&str, u64),
     observer: &mut (dyn FnMut(&StageProgress) -> bool + Send),
     history: &mut Vec<[f64; 3]>,
 ) -> Result<StepRecord> {
     let p = &spec.packing;
+    let (limit_field, max_cycles) = limit;
     // Step 0 is the test's consolidation to the confinement (same goal as step 4).
     let stage = if step == 0 {
         format!("test: {name}")
@@ -572,7 +591,7 @@ pub(crate) fn run_step(
         StepGoal::Relax => p.calm_interval,
         StepGoal::Pressure(_) => 0,
     };
-    model.cycle_controlled(p.max_cycles, |m, pr| {
+    model.cycle_controlled(max_cycles, |m, pr| {
         if calm > 0 && pr.done.is_multiple_of(calm) {
             m.calm();
         }
@@ -607,7 +626,7 @@ pub(crate) fn run_step(
         let go = observer(&StageProgress {
             stage: stage.clone(),
             cycles: pr.done,
-            limit: p.max_cycles,
+            limit: max_cycles,
             mean_stress: sigma_w,
             ratio,
             axial_strain: 0.0,
@@ -640,8 +659,8 @@ pub(crate) fn run_step(
         None => Err(Error::NotConverged {
             stage,
             cycles,
-            limit_field: "packing.max_cycles".into(),
-            limit: p.max_cycles,
+            limit_field: limit_field.into(),
+            limit: max_cycles,
             detail: format!(
                 "wall stresses {:?} Pa, unbalanced ratio {:.3e} (ε_lim {})",
                 walls

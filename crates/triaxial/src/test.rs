@@ -17,11 +17,10 @@
 //!   secant, recoverable and permanent strain, hysteresis energy ∮ q dε_a, and the dilation
 //!   onset (ε_a at the largest ε_v before the cycle's peak, when ε_v falls after it).
 
-use dem_core::Servo;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::genesis::{Specimen, StageProgress, StepGoal, run_step};
+use crate::genesis::{Specimen, StageProgress, StepGoal, run_step, servo_all};
 use crate::vessel::measure_spheres;
 
 /// Column labels of [`TestResult::samples`].
@@ -161,43 +160,19 @@ pub fn triaxial_test_observed(
     }
 
     // Consolidation to σ_c on every wall (cheap when P_m = σ_c and the specimen is dry).
-    let mut cons_spec = spec.clone();
-    cons_spec.packing.max_cycles = t.max_cycles;
-    for &w in &walls.all() {
-        let name = model.walls()[w].name.clone();
-        model.set_servo(Servo {
-            gain: spec.packing.servo_gain,
-            max_velocity: spec.packing.max_wall_velocity,
-            ..Servo::new(&name, t.confinement)
-        })?;
-    }
+    servo_all(model, &walls, &spec, t.confinement)?;
     let mut hist = Vec::new();
     let cons = run_step(
         model,
         &walls,
-        &cons_spec,
+        &spec,
         0,
         "consolidation to the confinement",
         StepGoal::Pressure(t.confinement),
+        ("test.max_cycles", t.max_cycles),
         observer,
         &mut hist,
-    )
-    .map_err(|e| match e {
-        Error::NotConverged {
-            stage,
-            cycles,
-            limit,
-            detail,
-            ..
-        } => Error::NotConverged {
-            stage,
-            cycles,
-            limit_field: "test.max_cycles".into(),
-            limit,
-            detail,
-        },
-        e => e,
-    })?;
+    )?;
     let platens = walls.platens();
     for &w in &platens {
         let name = model.walls()[w].name.clone();
