@@ -705,6 +705,7 @@ pub(crate) fn forces_ball_wall<L: OverlapCheck, const ENERGY: bool>(
 }
 
 /// The stiffness row of ball-ball contact `c` (Eq. 19-21 for hill; PFC's diagonal estimate).
+#[inline(always)]
 pub(crate) fn stiffness_row_bb<L: ContactLaw>(
     arr: &ContactArray<L>,
     balls: &BallStore,
@@ -726,6 +727,7 @@ pub(crate) fn stiffness_row_bb<L: ContactLaw>(
 }
 
 /// The stiffness row of ball-wall contact `c`.
+#[inline(always)]
 pub(crate) fn stiffness_row_bw<L: ContactLaw>(
     arr: &ContactArray<L>,
     balls: &BallStore,

@@ -98,6 +98,8 @@ pub struct Model {
     pub(crate) wall_loads: Vec<WallAcc>,
     pub(crate) pool: Option<Arc<rayon::ThreadPool>>,
     pub(crate) dt_limit: (f64, u64),
+    /// Scratch: each contact's stiffness row for the time-step estimate (global contact order).
+    pub(crate) stiff_rows: Vec<StiffRow>,
 }
 
 const NO_ROUTE: u32 = u32::MAX;
@@ -149,6 +151,7 @@ impl Model {
             out: Vec::new(),
             work: Vec::new(),
             wall_loads: Vec::new(),
+            stiff_rows: Vec::new(),
             pool: None,
             dt_limit: (f64::INFINITY, 0),
         })
@@ -1631,40 +1634,52 @@ impl Model {
         }
     }
 
-    /// Per-ball diagonal stiffnesses (translational, rotational) from the current contact states,
-    /// summed per ball in its CSR order (no per-contact buffer: each contact is evaluated once
-    /// per end).
-    fn ball_stiffness(&self) -> (Vec<Vec3>, Vec<Vec3>) {
+    /// Per-ball diagonal stiffnesses (translational, rotational) from the current contact states.
+    ///
+    /// Each contact's stiffness row is evaluated once, in a pass over the contact arrays in
+    /// memory order, into a scratch buffer kept by the model; each ball then sums its rows in its
+    /// CSR order (the same order, so the same bits, as evaluating each contact once per end).
+    fn ball_stiffness(&mut self) -> (Vec<Vec3>, Vec<Vec3>) {
+        let mut rows = std::mem::take(&mut self.stiff_rows);
         let n = self.balls.len();
         let c = &self.contacts;
-        let lens = [
-            c.linear_bb.len(),
-            c.hill_bb.len(),
-            c.pbond_bb.len(),
-            c.linear_bw.len(),
-            c.hill_bw.len(),
-            c.pbond_bw.len(),
-        ];
-        let mut offs = [0usize; 7];
-        for t in 0..6 {
-            offs[t + 1] = offs[t] + lens[t];
-        }
+        // Every row is overwritten below, so only a grown buffer is initialised.
+        rows.resize(c.len(), StiffRow::default());
         let (balls, walls) = (&self.balls, &self.walls);
-        let row = |g: usize| -> StiffRow {
-            let t = (0..6).find(|&t| g < offs[t + 1]).unwrap_or(5);
-            let k = g - offs[t];
-            match t {
-                0 => contact::stiffness_row_bb(&c.linear_bb, balls, k),
-                1 => contact::stiffness_row_bb(&c.hill_bb, balls, k),
-                2 => contact::stiffness_row_bb(&c.pbond_bb, balls, k),
-                3 => contact::stiffness_row_bw(&c.linear_bw, balls, walls, k),
-                4 => contact::stiffness_row_bw(&c.hill_bw, balls, walls, k),
-                _ => contact::stiffness_row_bw(&c.pbond_bw, balls, walls, k),
+        {
+            let (lin_bb, rest) = rows.split_at_mut(c.linear_bb.len());
+            let (hill_bb, rest) = rest.split_at_mut(c.hill_bb.len());
+            let (pbond_bb, rest) = rest.split_at_mut(c.pbond_bb.len());
+            let (lin_bw, rest) = rest.split_at_mut(c.linear_bw.len());
+            let (hill_bw, pbond_bw) = rest.split_at_mut(c.hill_bw.len());
+            fn fill(rows: &mut [StiffRow], f: impl Fn(usize) -> StiffRow + Sync) {
+                rows.par_chunks_mut(CHUNK).enumerate().for_each(|(ci, rs)| {
+                    for (k, r) in rs.iter_mut().enumerate() {
+                        *r = f(ci * CHUNK + k);
+                    }
+                });
             }
-        };
+            fill(lin_bb, |k| {
+                contact::stiffness_row_bb(&c.linear_bb, balls, k)
+            });
+            fill(hill_bb, |k| contact::stiffness_row_bb(&c.hill_bb, balls, k));
+            fill(pbond_bb, |k| {
+                contact::stiffness_row_bb(&c.pbond_bb, balls, k)
+            });
+            fill(lin_bw, |k| {
+                contact::stiffness_row_bw(&c.linear_bw, balls, walls, k)
+            });
+            fill(hill_bw, |k| {
+                contact::stiffness_row_bw(&c.hill_bw, balls, walls, k)
+            });
+            fill(pbond_bw, |k| {
+                contact::stiffness_row_bw(&c.pbond_bw, balls, walls, k)
+            });
+        }
         let mut kt = vec![Vec3::zeros(); n];
         let mut kr = vec![Vec3::zeros(); n];
         let csr = &self.csr;
+        let table = &rows;
         kt.par_chunks_mut(CHUNK)
             .zip(kr.par_chunks_mut(CHUNK))
             .enumerate()
@@ -1673,17 +1688,18 @@ impl Model {
                     let b = ci * CHUNK + k;
                     let (as_end1, as_end2) = csr.of(b);
                     for &g in as_end1 {
-                        let x = row(g as usize);
+                        let x = &table[g as usize];
                         *t += x.trans;
                         *r += x.rot1;
                     }
                     for &g in as_end2 {
-                        let x = row(g as usize);
+                        let x = &table[g as usize];
                         *t += x.trans;
                         *r += x.rot2;
                     }
                 }
             });
+        self.stiff_rows = rows;
         (kt, kr)
     }
 
@@ -1692,6 +1708,10 @@ impl Model {
     fn stable_limit(&self, kt: &[Vec3], kr: &[Vec3]) -> (f64, usize) {
         let b = &self.balls;
         let n = b.len();
+        // √ and m/k are monotone and correctly rounded, so min √(m/k) = √(m / max k): one
+        // division per ball and kind and one square root in all give the same bits as taking
+        // √(m/k) of every component. (Only which ball is named can differ, and only where two
+        // balls' limits differ by less than the rounding of √.)
         let limits: Vec<(f64, usize)> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|ci| {
@@ -1700,28 +1720,37 @@ impl Model {
                     // A fixed component is not integrated, so it sets no limit (its contacts
                     // still stiffen the free balls they touch).
                     let fix = b.fix[i];
+                    let (mut kt_max, mut kr_max) = (0.0f64, 0.0f64);
                     for a in 0..3 {
-                        if kt[i][a] > 0.0 && !fix.translation(a) {
-                            let t = (b.mass[i] / kt[i][a]).sqrt();
-                            if t < best.0 {
-                                best = (t, i);
-                            }
+                        if kt[i][a] > kt_max && !fix.translation(a) {
+                            kt_max = kt[i][a];
                         }
-                        if kr[i][a] > 0.0 && !fix.rotation(a) {
-                            let t = (b.inertia[i] / kr[i][a]).sqrt();
-                            if t < best.0 {
-                                best = (t, i);
-                            }
+                        if kr[i][a] > kr_max && !fix.rotation(a) {
+                            kr_max = kr[i][a];
+                        }
+                    }
+                    if kt_max > 0.0 {
+                        let t2 = b.mass[i] / kt_max;
+                        if t2 < best.0 {
+                            best = (t2, i);
+                        }
+                    }
+                    if kr_max > 0.0 {
+                        let t2 = b.inertia[i] / kr_max;
+                        if t2 < best.0 {
+                            best = (t2, i);
                         }
                     }
                 }
                 best
             })
             .collect();
-        limits.into_iter().fold(
-            (f64::INFINITY, usize::MAX),
-            |a, x| if x.0 < a.0 { x } else { a },
-        )
+        let (t2, who) =
+            limits.into_iter().fold(
+                (f64::INFINITY, usize::MAX),
+                |a, x| if x.0 < a.0 { x } else { a },
+            );
+        (t2.sqrt(), who)
     }
 
     fn record_limit(&mut self, limit: f64, who: usize) {

@@ -1,5 +1,8 @@
 //! Runs a preset's genesis and test and prints what they report, with times:
-//! `cargo run --release -p triaxial --example run -- ag [strain_rate] [threads] [seed] [timestep_interval]`.
+//! `cargo run --release -p triaxial --example run -- ag [strain_rate] [threads] [seed] [timestep_interval] [max_cycles]`.
+//!
+//! A small `max_cycles` (e.g. 3000) stops genesis step 4 with `NotConverged` after a fixed number of
+//! cycles: a deterministic workload for instruction counts (`valgrind --tool=callgrind`).
 use std::time::Instant;
 
 fn main() -> Result<(), triaxial::Error> {
@@ -15,6 +18,9 @@ fn main() -> Result<(), triaxial::Error> {
     }
     if let Some(k) = args.get(5) {
         spec.packing.timestep_interval = k.parse().expect("timestep interval");
+    }
+    if let Some(k) = args.get(6) {
+        spec.packing.max_cycles = k.parse().expect("max cycles");
     }
     let t0 = Instant::now();
     let mut last = String::new();
