@@ -713,17 +713,30 @@ pub(crate) fn stiffness_row_bb<L: ContactLaw>(
 ) -> StiffRow {
     let (i, j) = arr.keys[c];
     let (i, j) = (i as usize, j as usize);
-    let st = L::stiffness(&arr.state[c]);
-    let d = balls.pos[j] - balls.pos[i];
+    stiffness_row_from(
+        &L::stiffness(&arr.state[c]),
+        &balls.pos[i],
+        &balls.pos[j],
+        balls.radius[i],
+        balls.radius[j],
+    )
+}
+
+/// The stiffness row of a ball-ball contact with stiffnesses `st` between balls at `p1`, `p2`
+/// of radii `r1`, `r2` (the four-lane version in `kernel` performs these operations in order).
+#[inline(always)]
+pub(crate) fn stiffness_row_from(
+    st: &crate::model::Stiffness,
+    p1: &Vec3,
+    p2: &Vec3,
+    r1: f64,
+    r2: f64,
+) -> StiffRow {
+    let d = p2 - p1;
     let dist = d.norm();
     let n = if dist > 0.0 { d / dist } else { Vec3::x() };
-    let gap = dist - balls.radius[i] - balls.radius[j];
-    stiff_row(
-        &st,
-        &n,
-        balls.radius[i] + 0.5 * gap,
-        balls.radius[j] + 0.5 * gap,
-    )
+    let gap = dist - r1 - r2;
+    stiff_row(st, &n, r1 + 0.5 * gap, r2 + 0.5 * gap)
 }
 
 /// The stiffness row of ball-wall contact `c`.

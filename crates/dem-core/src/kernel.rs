@@ -19,7 +19,8 @@
 // lanes must give the scalar path's bits even then.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use crate::contact::{ChunkKeys, ContactOut, scalar_chunk_bb};
+use crate::contact::{ChunkKeys, ContactOut, StiffRow, scalar_chunk_bb};
+use crate::math::Vec3;
 use crate::model::{Hill, HillState};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -59,6 +60,43 @@ pub(crate) fn hill_chunk_bb(
         return unsafe { avx2::chunk(keys, st, os, dt, ratio) };
     }
     scalar_chunk_bb::<Hill, false>(keys, st, os, None, dt, ratio)
+}
+
+/// The time-step estimate's stiffness rows of a run of hill ball-ball contacts (`keys[k]`,
+/// `st[k]` → `out[k]`); the same bits as [`crate::contact::stiffness_row_bb`] for [`Hill`]
+/// (checked by this module's tests).
+pub(crate) fn hill_rows_bb(
+    keys: &[(u32, u32)],
+    st: &[HillState],
+    pos: &[Vec3],
+    radius: &[f64],
+    out: &mut [StiffRow],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if four_wide() {
+        // SAFETY: `four_wide` is true only where the CPU supports AVX2.
+        #[allow(unsafe_code)]
+        unsafe {
+            avx2::rows(keys, st, pos, radius, out)
+        };
+        return;
+    }
+    for k in 0..out.len() {
+        out[k] = scalar_row(keys[k], &st[k], pos, radius);
+    }
+}
+
+/// One hill ball-ball stiffness row, scalar (the operations of `stiffness_row_bb`).
+#[inline(always)]
+fn scalar_row(key: (u32, u32), st: &HillState, pos: &[Vec3], radius: &[f64]) -> StiffRow {
+    let (i, j) = (key.0 as usize, key.1 as usize);
+    crate::contact::stiffness_row_from(
+        &<Hill as crate::model::ContactLaw>::stiffness(st),
+        &pos[i],
+        &pos[j],
+        radius[i],
+        radius[j],
+    )
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -209,6 +247,102 @@ mod avx2 {
         let r = V3::select(_mm256_cmp_pd::<_CMP_EQ_OQ>(t2, mag2), t, scaled);
         let r = V3::select(_mm256_cmp_pd::<_CMP_EQ_OQ>(t2, zero), V3::zero(), r);
         V3::select(_mm256_cmp_pd::<_CMP_EQ_OQ>(mag2, zero), f, r)
+    }
+
+    /// [`super::hill_rows_bb`] with AVX2: four contacts per lane group, the scalar tail by
+    /// [`super::scalar_row`]. Every lane performs the scalar operations in their order
+    /// (Eq. 19-21, then PFC's diagonal row); branches are blends.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn rows(
+        keys: &[(u32, u32)],
+        st: &[HillState],
+        pos: &[Vec3],
+        radius: &[f64],
+        out: &mut [StiffRow],
+    ) {
+        let n = out.len();
+        let full = n - n % W;
+        let one = splat(1.0);
+        let half = splat(0.5);
+        let zero = _mm256_setzero_pd();
+        for k in (0..full).step_by(W) {
+            let key: [(usize, usize); W] =
+                std::array::from_fn(|l| (keys[k + l].0 as usize, keys[k + l].1 as usize));
+            let s: [&HillState; W] = std::array::from_fn(|l| &st[k + l]);
+            // Hill::stiffness.
+            let r_o = lanes(std::array::from_fn(|l| s[l].r_o));
+            let overlap = lanes(std::array::from_fn(|l| s[l].overlap));
+            let floor = _mm256_mul_pd(splat(2.0e-4), r_o);
+            let d = select(_mm256_cmp_pd::<_CMP_GT_OQ>(overlap, floor), overlap, floor);
+            let alpha = lanes(std::array::from_fn(|l| s[l].damping_constant));
+            let xi = _mm256_mul_pd(half, alpha);
+            let fx = _mm256_sub_pd(
+                _mm256_sqrt_pd(_mm256_add_pd(one, _mm256_mul_pd(xi, xi))),
+                xi,
+            );
+            let f = select(
+                _mm256_cmp_pd::<_CMP_EQ_OQ>(alpha, zero),
+                one,
+                _mm256_mul_pd(fx, fx),
+            );
+            let sq = _mm256_sqrt_pd(d);
+            let kn_coef = lanes(std::array::from_fn(|l| s[l].kn_coef));
+            let ks_coef = lanes(std::array::from_fn(|l| s[l].ks_coef));
+            let kn = _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(splat(1.5), kn_coef), sq), f);
+            let ks = _mm256_div_pd(_mm256_mul_pd(ks_coef, sq), f);
+            // kt = kb = 0 for hill; kept in the operations, as the scalar row has them.
+            let (kt, kb) = (zero, zero);
+            // The row (contact::stiffness_row_from).
+            let p1 = V3::gather(std::array::from_fn(|l| &pos[key[l].0]));
+            let p2 = V3::gather(std::array::from_fn(|l| &pos[key[l].1]));
+            let r1 = lanes(std::array::from_fn(|l| radius[key[l].0]));
+            let r2 = lanes(std::array::from_fn(|l| radius[key[l].1]));
+            let dv = p2.sub(p1);
+            let dist = _mm256_sqrt_pd(dv.dot(dv));
+            let pos_dist = _mm256_cmp_pd::<_CMP_GT_OQ>(dist, zero);
+            let nv = V3::select(
+                pos_dist,
+                V3 {
+                    x: _mm256_div_pd(dv.x, dist),
+                    y: _mm256_div_pd(dv.y, dist),
+                    z: _mm256_div_pd(dv.z, dist),
+                },
+                V3 {
+                    x: one,
+                    y: zero,
+                    z: zero,
+                },
+            );
+            let gap = _mm256_sub_pd(_mm256_sub_pd(dist, r1), r2);
+            let l1 = _mm256_add_pd(r1, _mm256_mul_pd(half, gap));
+            let l2 = _mm256_add_pd(r2, _mm256_mul_pd(half, gap));
+            let n2 = V3 {
+                x: _mm256_mul_pd(nv.x, nv.x),
+                y: _mm256_mul_pd(nv.y, nv.y),
+                z: _mm256_mul_pd(nv.z, nv.z),
+            };
+            let perp = V3 {
+                x: _mm256_sub_pd(one, n2.x),
+                y: _mm256_sub_pd(one, n2.y),
+                z: _mm256_sub_pd(one, n2.z),
+            };
+            let s1 = _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(ks, l1), l1), kb);
+            let s2 = _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(ks, l2), l2), kb);
+            let trans = n2.scale(kn).add(perp.scale(ks));
+            let rot1 = perp.scale(s1).add(n2.scale(kt));
+            let rot2 = perp.scale(s2).add(n2.scale(kt));
+            let (t, a, b) = (trans.arrays(), rot1.arrays(), rot2.arrays());
+            for l in 0..W {
+                out[k + l] = StiffRow {
+                    trans: Vec3::new(t[0][l], t[1][l], t[2][l]),
+                    rot1: Vec3::new(a[0][l], a[1][l], a[2][l]),
+                    rot2: Vec3::new(b[0][l], b[1][l], b[2][l]),
+                };
+            }
+        }
+        for k in full..n {
+            out[k] = super::scalar_row(keys[k], &st[k], pos, radius);
+        }
     }
 
     /// [`super::hill_chunk_bb`] with AVX2.
@@ -436,6 +570,68 @@ mod tests {
         let mut v = Vec::new();
         Hill::pack(s, &mut v);
         v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// Stiffness rows of random hill contacts (open, shallow, deep, damped and undamped, one pair
+    /// of coincident balls): the four-lane rows are the scalar rows' bits.
+    #[test]
+    fn four_lane_stiffness_rows_give_the_scalar_bits() {
+        let mut rng = Rng::new(11);
+        let n = 1027; // the scalar tail runs too
+        let mut pos = Vec::new();
+        let mut radius = Vec::new();
+        let mut keys = Vec::new();
+        let mut states = Vec::new();
+        for c in 0..n {
+            let r1 = 0.002 + 0.01 * rng.next_f64();
+            let r2 = 0.002 + 0.01 * rng.next_f64();
+            let dir = Vec3::new(
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-1.0, 1.0),
+            )
+            .normalize();
+            let gap = (rng.next_f64() - 0.7) * 1e-3;
+            let p1 = Vec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64());
+            let p2 = if c == 5 {
+                p1
+            } else {
+                p1 + dir * (r1 + r2 + gap)
+            };
+            pos.extend([p1, p2]);
+            radius.extend([r1, r2]);
+            keys.push(((2 * c) as u32, (2 * c + 1) as u32));
+            let alpha = if c % 3 == 0 {
+                0.0
+            } else {
+                0.9 * rng.next_f64()
+            };
+            let props = HillProps::new(29e9, 0.15).damping_constant(alpha);
+            let pair = PairInfo {
+                r1,
+                r2,
+                m1: 1.0,
+                m2: 1.0,
+                wall: false,
+            };
+            let mut s = Hill::new_state(&props, &pair);
+            s.overlap = match c % 4 {
+                0 => -gap.abs(),
+                1 => 1e-9,
+                _ => gap.abs() * 0.1,
+            };
+            states.push(s);
+        }
+        let mut lanes = vec![StiffRow::default(); n];
+        hill_rows_bb(&keys, &states, &pos, &radius, &mut lanes);
+        let b = |v: &Vec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+        for c in 0..n {
+            let want = scalar_row(keys[c], &states[c], &pos, &radius);
+            let got = &lanes[c];
+            assert_eq!(b(&got.trans), b(&want.trans), "trans of contact {c}");
+            assert_eq!(b(&got.rot1), b(&want.rot1), "rot1 of contact {c}");
+            assert_eq!(b(&got.rot2), b(&want.rot2), "rot2 of contact {c}");
+        }
     }
 
     /// Random ball pairs around touching (open, closing, closed, deep, wet, ruptured, sliding,

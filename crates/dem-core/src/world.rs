@@ -1662,7 +1662,19 @@ impl Model {
             fill(lin_bb, |k| {
                 contact::stiffness_row_bb(&c.linear_bb, balls, k)
             });
-            fill(hill_bb, |k| contact::stiffness_row_bb(&c.hill_bb, balls, k));
+            hill_bb
+                .par_chunks_mut(CHUNK)
+                .enumerate()
+                .for_each(|(ci, rs)| {
+                    let r = ci * CHUNK..ci * CHUNK + rs.len();
+                    crate::kernel::hill_rows_bb(
+                        &c.hill_bb.keys[r.clone()],
+                        &c.hill_bb.state[r],
+                        &balls.pos,
+                        &balls.radius,
+                        rs,
+                    );
+                });
             fill(pbond_bb, |k| {
                 contact::stiffness_row_bb(&c.pbond_bb, balls, k)
             });

@@ -1,5 +1,7 @@
 //! Runs a preset's genesis and test and prints what they report, with times:
-//! `cargo run --release -p triaxial --example run -- ag [strain_rate] [threads] [seed] [timestep_interval] [max_cycles]`.
+//! `cargo run --release -p triaxial --example run -- ag [strain_rate] [threads] [seed] [timestep_interval] [max_cycles] [equilibrium_ratio] [vessel_scale]`.
+//!
+//! `vessel_scale` multiplies the vessel's initial dimensions (the grains keep their sizes).
 //!
 //! A small `max_cycles` (e.g. 3000) stops genesis step 4 with `NotConverged` after a fixed number of
 //! cycles: a deterministic workload for instruction counts (`valgrind --tool=callgrind`).
@@ -21,6 +23,21 @@ fn main() -> Result<(), triaxial::Error> {
     }
     if let Some(k) = args.get(6) {
         spec.packing.max_cycles = k.parse().expect("max cycles");
+    }
+    if let Some(r) = args.get(7) {
+        spec.packing.equilibrium_ratio = r.parse().expect("equilibrium ratio");
+    }
+    if let Some(f) = args.get(8) {
+        let f: f64 = f.parse().expect("vessel scale");
+        match &mut spec.vessel {
+            triaxial::spec::Vessel::Cuboid { size, .. } => size.iter_mut().for_each(|x| *x *= f),
+            triaxial::spec::Vessel::Cylinder {
+                diameter, height, ..
+            } => {
+                *diameter *= f;
+                *height *= f;
+            }
+        }
     }
     let t0 = Instant::now();
     let mut last = String::new();
