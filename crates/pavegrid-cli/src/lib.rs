@@ -6,13 +6,16 @@
 //! `lea`, `fwd`, `backcalc`, `design` (each runs a case of the report when given no file), and the
 //! geogrid ones of the `geogrid` crate: `calibrate srt`, `calibrate asm`, `grid build` (the SS20
 //! grid set when given no file). Exit codes: 0 success, 1 a validation check failed, 2 bad input (arguments, configuration), 3 the
-//! simulation went unstable, 4 a file could not be read or written.
+//! simulation went unstable, 4 a file could not be read or written, 130 `genesis` / `triaxial` stopped by
+//! Ctrl-C (the state it reached kept in `failed_state.h5`).
 
-#![forbid(unsafe_code)]
+// `unsafe` only in `interrupt` (installing and restoring the SIGINT handler), each block with its SAFETY note.
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 mod demo;
 mod geogrid_cmd;
+mod interrupt;
 mod lea_cmd;
 mod progress;
 mod run;
@@ -146,8 +149,14 @@ where
         Command::Design(a) => return lea_cmd::finish(lea_cmd::design(&a)),
         Command::Calibrate { test } => return geogrid_cmd::finish(geogrid_cmd::calibrate(&test)),
         Command::Grid { action } => return geogrid_cmd::finish(geogrid_cmd::grid(&action)),
-        Command::Genesis(a) => return triaxial_cmd::finish(triaxial_cmd::genesis(&a)),
-        Command::Triaxial(a) => return triaxial_cmd::finish(triaxial_cmd::triaxial(&a)),
+        Command::Genesis(a) => {
+            let _ctrl_c = interrupt::Guard::install();
+            return triaxial_cmd::finish(triaxial_cmd::genesis(&a));
+        }
+        Command::Triaxial(a) => {
+            let _ctrl_c = interrupt::Guard::install();
+            return triaxial_cmd::finish(triaxial_cmd::triaxial(&a));
+        }
     };
     match res {
         Ok(code) => code,

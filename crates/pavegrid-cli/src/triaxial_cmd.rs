@@ -131,6 +131,10 @@ pub(crate) fn finish(res: CmdResult<i32>) -> i32 {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
+            if matches!(e.error, triaxial::Error::Stopped { .. }) && crate::interrupt::requested() {
+                eprintln!("stopped by Ctrl-C; files written before it are kept");
+                return crate::interrupt::EXIT;
+            }
             exit_code(&e.error)
         }
     }
@@ -200,7 +204,8 @@ fn observer(p: &Delayed) -> impl FnMut(&StageProgress) -> bool + Send + '_ {
                 s.stage, s.mean_stress, s.ratio
             ));
         }
-        true
+        // Ctrl-C (crate::interrupt) stops the run at its next check.
+        !crate::interrupt::requested()
     }
 }
 

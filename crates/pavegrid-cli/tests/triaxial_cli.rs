@@ -143,3 +143,36 @@ fn bad_input_exits_2_naming_the_field_and_writes_nothing() {
         r.stderr
     );
 }
+
+/// Ctrl-C during genesis: the run stops at its next check, keeps the state it reached in
+/// `failed_state.h5`, says so and exits 130.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_genesis_keeping_the_state() {
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+    let d = scratch("tx-ctrl-c");
+    // C5n takes ~30 s: long enough to be interrupted mid-run.
+    let child = Command::new(env!("CARGO_BIN_EXE_pavegrid"))
+        .args(["genesis", "--preset", "c5n", "--out", "o", "--threads", "1"])
+        .current_dir(&d)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(3));
+    let sent = Instant::now();
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    eprintln!("stopped {:.2} s after SIGINT", sent.elapsed().as_secs_f64());
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("stopped by Ctrl-C"), "{stderr}");
+    assert!(d.join("o/failed_state.h5").is_file(), "{stderr}");
+    assert!(!d.join("o/specimen.h5").exists());
+    assert!(sent.elapsed() < Duration::from_secs(10));
+}
