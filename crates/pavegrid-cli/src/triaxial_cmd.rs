@@ -70,6 +70,10 @@ pub(crate) struct TriaxialArgs {
     /// Axial strain rate (1/s), overriding test.strain_rate.
     #[arg(long)]
     strain_rate: Option<f64>,
+    /// Write VTK snapshots (balls with the grid, contact forces) into <out>/snapshots at the
+    /// test's start and at every cycle's peak and end.
+    #[arg(long)]
+    snapshots: bool,
 }
 
 /// Why a subcommand failed.
@@ -440,7 +444,20 @@ pub(crate) fn triaxial(a: &TriaxialArgs) -> CmdResult<i32> {
     let res = {
         let p = Delayed::with_template(Some(1), "test", "{prefix:>8} [{bar:30}] {msg} {elapsed}");
         let mut obs = observer(&p);
-        triaxial::triaxial_test_observed(&mut specimen, &mut obs)
+        let snap_dir = dir.join("snapshots");
+        let mut snap = |label: &str, m: &dem_core::Model| -> triaxial::Result<()> {
+            if !a.snapshots {
+                return Ok(());
+            }
+            std::fs::create_dir_all(&snap_dir).map_err(|e| triaxial::Error::File {
+                path: snap_dir.clone(),
+                message: e.to_string(),
+            })?;
+            m.write_balls_vtp(&snap_dir.join(format!("{label}_balls.vtp")))?;
+            m.write_contacts_vtp(&snap_dir.join(format!("{label}_contacts.vtp")))?;
+            Ok(())
+        };
+        triaxial::triaxial_test_with_snapshots(&mut specimen, &mut obs, &mut snap)
     };
     let r = match res {
         Ok(r) => r,

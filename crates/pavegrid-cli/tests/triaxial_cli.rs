@@ -71,9 +71,30 @@ fn a_small_specimen_is_made_tested_and_read_back() {
     let grains = j["report"]["grains"].as_u64().unwrap();
     assert!(grains > 100, "{grains}");
 
-    let r = pavegrid_in(&d, &["triaxial", "--from", "g/specimen.h5", "--out", "t"]);
+    let r = pavegrid_in(
+        &d,
+        &[
+            "triaxial",
+            "--from",
+            "g/specimen.h5",
+            "--out",
+            "t",
+            "--snapshots",
+        ],
+    );
     assert_eq!(r.code, 0, "{}\n{}", r.stdout, r.stderr);
     assert!(r.stdout.contains("M_r (MPa)"), "{}", r.stdout);
+    // VTK snapshots at the start and at the one cycle's peak and end.
+    for label in ["start", "cycle1_peak", "cycle1_end"] {
+        for kind in ["balls", "contacts"] {
+            let f = d.join(format!("t/snapshots/{label}_{kind}.vtp"));
+            let text = std::fs::read_to_string(&f).unwrap_or_else(|e| panic!("{f:?}: {e}"));
+            assert!(
+                text.contains("<VTKFile") && text.contains("PolyData"),
+                "{f:?}"
+            );
+        }
+    }
     for f in [
         "triaxial.h5",
         "samples.csv",

@@ -71,4 +71,6 @@ pub use error::{Error, Result};
 pub use genesis::{GenesisReport, RunOptions, Specimen, StageProgress, genesis, genesis_observed};
 pub use gradation::Gradation;
 pub use spec::{CycleSpec, SpecimenSpec, TestSpec};
-pub use test::{CycleResult, TestResult, triaxial_test, triaxial_test_observed};
+pub use test::{
+    CycleResult, TestResult, triaxial_test, triaxial_test_observed, triaxial_test_with_snapshots,
+};

@@ -139,6 +139,22 @@ pub fn triaxial_test_observed(
     specimen: &mut Specimen,
     observer: &mut (dyn FnMut(&StageProgress) -> bool + Send),
 ) -> Result<TestResult> {
+    triaxial_test_with_snapshots(specimen, observer, &mut |_, _| Ok(()))
+}
+
+/// [`triaxial_test_observed`], calling `snapshot(label, model)` at the chosen points of the
+/// test: `"start"` (after the consolidation to σ_c, before the first leg), and
+/// `"cycle{k}_peak"` / `"cycle{k}_end"` at the end of cycle k's loading and unloading legs
+/// (k from 1). The CLI's `--snapshots` writes VTK files of balls (grains and grid) and contact
+/// forces there; an error from `snapshot` stops the test with that error.
+///
+/// # Errors
+/// As [`triaxial_test_observed`], and those of `snapshot`.
+pub fn triaxial_test_with_snapshots(
+    specimen: &mut Specimen,
+    observer: &mut (dyn FnMut(&StageProgress) -> bool + Send),
+    snapshot: &mut dyn FnMut(&str, &dem_core::Model) -> Result<()>,
+) -> Result<TestResult> {
     let spec = specimen.spec.clone();
     spec.validate_test()?;
     let t = &spec.test;
@@ -245,6 +261,7 @@ pub fn triaxial_test_observed(
     };
     let first = sample(model, 0, 0, 0.0, true)?;
     samples.push(first);
+    snapshot("start", model)?;
 
     let mut cycles = Vec::new();
     for (ci, c) in t.cycles.iter().enumerate() {
@@ -349,6 +366,8 @@ pub fn triaxial_test_observed(
             let row = sample(model, ci + 1, leg, 0.0, true)?;
             samples.push(row);
             ends[leg + 1] = samples.len() - 1;
+            let point = if leg == 0 { "peak" } else { "end" };
+            snapshot(&format!("cycle{}_{point}", ci + 1), model)?;
         }
         cycles.push(cycle_result(ci + 1, c, &samples, ends, legs_cycles));
     }
