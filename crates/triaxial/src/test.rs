@@ -13,7 +13,8 @@
 //! - Signs: compression positive for stresses and strains (ε_a = (H₀ − H)/H₀, ε_v = (V₀ − V)/V₀).
 //! - Per cycle: the resilient modulus M_r = (q_peak − q_end)/(ε_peak − ε_end) over the
 //!   unloading branch (the memo's "deviator stress / recoverable strain", Figure 27), the
-//!   initial-unloading tangent (least squares over the first 20 % of the q drop), the loading
+//!   initial-unloading tangent (least squares over the first 20 % of the q drop after the speed
+//!   ramp), the loading
 //!   secant, recoverable and permanent strain, hysteresis energy ∮ q dε_a, and the dilation
 //!   onset (ε_a at the largest ε_v before the cycle's peak, when ε_v falls after it).
 
@@ -54,7 +55,7 @@ pub struct CycleResult {
     pub stress_controlled: bool,
     /// M_r = (q_peak − q_end)/(ε_peak − ε_end) (Pa).
     pub resilient_modulus: f64,
-    /// Tangent at the start of unloading (Pa).
+    /// Tangent at the start of unloading, after the platens' speed ramp (Pa).
     pub unloading_tangent: f64,
     /// Loading secant (q_peak − q_start)/(ε_peak − ε_start) (Pa).
     pub loading_secant: f64,
@@ -369,7 +370,14 @@ pub fn triaxial_test_with_snapshots(
             let point = if leg == 0 { "peak" } else { "end" };
             snapshot(&format!("cycle{}_{point}", ci + 1), model)?;
         }
-        cycles.push(cycle_result(ci + 1, c, &samples, ends, legs_cycles));
+        cycles.push(cycle_result(
+            ci + 1,
+            c,
+            &samples,
+            ends,
+            legs_cycles,
+            ramp_time,
+        ));
     }
     Ok(TestResult {
         name: spec.name.clone(),
@@ -386,6 +394,7 @@ pub fn triaxial_test_with_snapshots(
     })
 }
 
+const TIME: usize = 0;
 const EA: usize = 4;
 const EV: usize = 6;
 const Q: usize = 9;
@@ -396,15 +405,24 @@ fn cycle_result(
     s: &[[f64; 16]],
     ends: [usize; 3],
     legs: [u64; 2],
+    ramp_time: f64,
 ) -> CycleResult {
     let (a, p, e) = (&s[ends[0]], &s[ends[1]], &s[ends[2]]);
     let mr = (p[Q] - e[Q]) / (p[EA] - e[EA]);
     // Initial unloading tangent: least squares over the unloading samples within the first
-    // 20 % of the q drop.
+    // 20 % of the q drop, counted from the end of the platens' speed ramp (inside the ramp the
+    // platens barely move while the specimen relaxes, which says nothing about its stiffness;
+    // for a 0.02 % cycle the ramp is a large part of the leg).
     let drop = p[Q] - e[Q];
-    let pts: Vec<(f64, f64)> = s[ends[1]..=ends[2]]
+    let unloading = &s[ends[1]..=ends[2]];
+    let after_ramp = unloading
         .iter()
-        .filter(|r| p[Q] - r[Q] <= 0.2 * drop)
+        .position(|r| r[TIME] - p[TIME] >= ramp_time)
+        .unwrap_or(0);
+    let q0 = unloading[after_ramp][Q];
+    let pts: Vec<(f64, f64)> = unloading[after_ramp..]
+        .iter()
+        .filter(|r| q0 - r[Q] <= 0.2 * drop)
         .map(|r| (r[EA], r[Q]))
         .collect();
     let tangent = slope(&pts).unwrap_or(mr);
