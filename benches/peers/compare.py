@@ -27,12 +27,14 @@ import platform
 import re
 import shlex
 import shutil
-import statistics
 import subprocess
 import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from bench_host import IDLE_BUSY, cpu_ticks, kv, loadavg, median, wait_idle  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
@@ -50,7 +52,6 @@ VERLET = 0.001  # Yade verletDist (m) = SKIN / 2
 GFAC = 50.0
 # Other work keeping more CPUs than this busy just before or during a run marks it as not from an
 # idle machine (the load average lags by minutes and counts our own previous runs).
-IDLE_BUSY = 0.1
 
 
 def log(msg: str) -> None:
@@ -62,24 +63,6 @@ def size_count(size: str) -> int:
     if not m:
         raise SystemExit(f"--sizes: `{size}` is not a size like 5k, 20k or 5000")
     return int(m.group(1)) * (1000 if m.group(2) else 1)
-
-
-def loadavg() -> list[float]:
-    return [float(x) for x in Path("/proc/loadavg").read_text().split()[:3]]
-
-
-def cpu_ticks() -> tuple[int, int]:
-    """Busy and total CPU ticks of the machine so far (first line of /proc/stat)."""
-    f = [int(x) for x in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:9]]
-    return sum(f) - f[3] - f[4], sum(f)  # minus idle and iowait
-
-
-def busy_cpus(seconds: float = 1.0) -> tuple[float, tuple[int, int]]:
-    """How many CPUs were busy during `seconds` (nothing of ours runs then), and the last sample."""
-    b0, t0 = cpu_ticks()
-    time.sleep(seconds)
-    b1, t1 = cpu_ticks()
-    return (b1 - b0) / max(t1 - t0, 1) * (os.cpu_count() or 1), (b1, t1)
 
 
 def run(cmd: list[str] | str, out: Path | None = None) -> subprocess.CompletedProcess[str]:
@@ -220,10 +203,6 @@ def build_runner() -> Path:
 
 
 # ---------------------------------------------------------------------------- one run each
-
-
-def kv(line: str) -> dict[str, str]:
-    return dict(re.findall(r"(\w+)=(\S+)", line))
 
 
 def time_v(files: list[Path]) -> tuple[int, float]:
@@ -379,10 +358,6 @@ def run_yade(peers: Path, data: Path, length: float, p: int, ns: int, nb: int, t
 def fmt_e(x: float) -> str:
     """Particle-steps/s in millions, three significant digits."""
     return f"{x / 1e6:.3g}" if x == x else "n/a"
-
-
-def median(xs: list[float]) -> float:
-    return statistics.median(xs) if xs else float("nan")
 
 
 def table(
@@ -648,11 +623,7 @@ def main() -> int:
             for p in threads:
                 for code in codes:
                     tag = f"{code}_{size}_p{p}_r{rep}"
-                    busy, ticks0 = busy_cpus()
-                    waited = 0.0
-                    while busy > IDLE_BUSY and waited < args.wait_idle:
-                        busy, ticks0 = busy_cpus()
-                        waited += 1.0
+                    busy, ticks0 = wait_idle(args.wait_idle)
                     load = loadavg()
                     t0 = time.time()
                     rec: dict[str, object] = {

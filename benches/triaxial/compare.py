@@ -30,12 +30,14 @@ import platform
 import re
 import shlex
 import shutil
-import statistics
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from bench_host import IDLE_BUSY, cpu_ticks, kv, loadavg, median, wait_idle  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
@@ -43,29 +45,10 @@ LOGS = HERE / "logs"
 BIN = ROOT / "target" / "release" / "pavegrid"
 YADE_SCRIPT = HERE / "yade_ag.py"
 CODES = ("pavegrid", "yade")
-IDLE_BUSY = 0.1  # as benches/peers/compare.py
 
 
 def log(msg: str) -> None:
     print(msg, flush=True)
-
-
-def loadavg() -> list[float]:
-    return [float(x) for x in Path("/proc/loadavg").read_text().split()[:3]]
-
-
-def cpu_ticks() -> tuple[int, int]:
-    """Busy and total CPU ticks of the machine so far (first line of /proc/stat)."""
-    f = [int(x) for x in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:9]]
-    return sum(f) - f[3] - f[4], sum(f)
-
-
-def busy_cpus(seconds: float = 1.0) -> tuple[float, tuple[int, int]]:
-    """How many CPUs were busy during `seconds` (nothing of ours runs then), and the last sample."""
-    b0, t0 = cpu_ticks()
-    time.sleep(seconds)
-    b1, t1 = cpu_ticks()
-    return (b1 - b0) / max(t1 - t0, 1) * (os.cpu_count() or 1), (b1, t1)
 
 
 def cpu_name() -> str:
@@ -77,10 +60,6 @@ def cpu_name() -> str:
         )
     except (OSError, StopIteration):
         return platform.processor() or "?"
-
-
-def kv(line: str) -> dict[str, str]:
-    return dict(re.findall(r"(\w+)=(\S+)", line))
 
 
 def timed(cmd: list[str], out: Path, env: dict[str, str] | None = None) -> dict[str, object]:
@@ -203,10 +182,6 @@ def run_yade(tag: str, small: bool) -> dict[str, object]:
     }
 
 
-def median(xs: list[float]) -> float:
-    return statistics.median(xs) if xs else float("nan")
-
-
 def deb(pkg: str) -> str:
     p = subprocess.run(["dpkg-query", "-W", "-f=${Version}", pkg], capture_output=True, text=True)
     return p.stdout.strip() or "?"
@@ -304,11 +279,7 @@ def main() -> int:
     for rep in range(args.repeats):
         for code in codes:
             tag = f"{code}_{'small' if args.small else 'ag'}_r{rep}"
-            busy, ticks0 = busy_cpus()
-            waited = 0.0
-            while busy > IDLE_BUSY and waited < args.wait_idle:
-                busy, ticks0 = busy_cpus()
-                waited += 1.0
+            busy, ticks0 = wait_idle(args.wait_idle)
             load = loadavg()
             t0 = time.time()
             rec: dict[str, object] = {
