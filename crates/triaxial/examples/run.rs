@@ -28,16 +28,7 @@ fn main() -> Result<(), triaxial::Error> {
         spec.packing.equilibrium_ratio = r.parse().expect("equilibrium ratio");
     }
     if let Some(f) = args.get(8) {
-        let f: f64 = f.parse().expect("vessel scale");
-        match &mut spec.vessel {
-            triaxial::spec::Vessel::Cuboid { size, .. } => size.iter_mut().for_each(|x| *x *= f),
-            triaxial::spec::Vessel::Cylinder {
-                diameter, height, ..
-            } => {
-                *diameter *= f;
-                *height *= f;
-            }
-        }
+        spec.vessel.scale(f.parse().expect("vessel scale"));
     }
     let t0 = Instant::now();
     let mut last = String::new();

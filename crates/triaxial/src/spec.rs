@@ -61,6 +61,20 @@ fn vessel_modulus() -> f64 {
 }
 
 impl Vessel {
+    /// Multiplies the initial dimensions by `factor` (the grains keep their sizes): a smaller or
+    /// larger specimen of the same material, as the reduced-size tests use.
+    pub fn scale(&mut self, factor: f64) {
+        match self {
+            Vessel::Cuboid { size, .. } => size.iter_mut().for_each(|x| *x *= factor),
+            Vessel::Cylinder {
+                diameter, height, ..
+            } => {
+                *diameter *= factor;
+                *height *= factor;
+            }
+        }
+    }
+
     /// The initial volume (m³).
     pub fn volume(&self) -> f64 {
         match self {
@@ -904,6 +918,24 @@ max_cycles = 5000000
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn scaling_a_vessel_scales_its_dimensions_only() {
+        let mut c = SpecimenSpec::preset("c5b").unwrap().vessel;
+        c.scale(0.5);
+        assert_eq!(
+            c,
+            Vessel::Cylinder {
+                diameter: 0.085,
+                height: 0.12,
+                effective_modulus: 500e6
+            }
+        );
+        let mut b = SpecimenSpec::preset("ag").unwrap().vessel;
+        let v = b.volume();
+        b.scale(2.0);
+        assert!((b.volume() / v - 8.0).abs() < 1e-12);
+    }
 
     #[test]
     fn every_preset_validates_and_round_trips() {

@@ -45,7 +45,6 @@
 //! linear it is printed, not asserted; both tests assert that the gain is larger for hill (measured at
 //! full size: hill 336.0 / 324.5 against 244.3 / 234.0 MPa, ×1.38; linear ×1.00).
 
-use triaxial::spec::Vessel;
 use triaxial::{RunOptions, Specimen, SpecimenSpec, TestResult, genesis, triaxial_test};
 
 /// The preset's spec, with the seed changed and the vessel's initial dimensions scaled.
@@ -54,13 +53,7 @@ fn spec_of(preset: &str, seed: Option<u64>, scale: f64) -> SpecimenSpec {
     if let Some(s) = seed {
         spec.packing.seed = s;
     }
-    if let Vessel::Cylinder {
-        diameter, height, ..
-    } = &mut spec.vessel
-    {
-        *diameter *= scale;
-        *height *= scale;
-    }
+    spec.vessel.scale(scale);
     spec
 }
 
