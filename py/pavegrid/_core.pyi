@@ -630,10 +630,12 @@ def triaxial_test(
     out: _Path | None = None,
     progress: Callable[[str, int, int], object] | None = None,
     threads: int | None = None,
+    snapshots: _Path | None = None,
 ) -> dict[str, Any]:
     """The spec's moisture and test on the specimen, in place (GIL released; Ctrl-C stops it): the scalars,
     ``samples`` (dict of (k,) arrays), ``cycles`` (list of dicts) and ``checks``; written to ``out`` (HDF5)
-    when given."""
+    when given; VTK snapshots (balls, contact forces) at the start and each cycle's peak and end written
+    into the folder ``snapshots`` when given."""
 
 def _panic_for_tests(message: str) -> None:
     """Test hook: panic in Rust with ``message``; raises :class:`InternalError`."""

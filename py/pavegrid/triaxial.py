@@ -405,17 +405,23 @@ def triaxial_test(
     *,
     progress: Progress | None = None,
     threads: int | None = None,
+    snapshots: str | os.PathLike[str] | None = None,
 ) -> TestResult:
     """Run the spec's moisture and triaxial test (``spec["test"]``) on the specimen, **in place**: afterwards
     the specimen holds the state at the end of the test (also when it fails; ``specimen.copy()`` first keeps
     the genesis state).
 
     With ``out``, the test is also written there as HDF5 (samples, cycles, the final state, readable by
-    :meth:`Specimen.load`). GIL, Ctrl-C and ``progress(stage, cycles, limit)`` as :func:`genesis`; a leg that
-    does not end within ``test.max_cycles`` raises :class:`pavegrid.SimulationError`.
+    :meth:`Specimen.load`). With ``snapshots`` (a folder, made if missing), VTK files for ParaView of the
+    balls (grains and grid) and of the contact forces (force chains) are written there at the test's start
+    and at every cycle's peak and end: ``start_balls.vtp``, ``start_contacts.vtp``,
+    ``cycle1_peak_balls.vtp``, ``cycle1_end_contacts.vtp``, …. GIL, Ctrl-C and
+    ``progress(stage, cycles, limit)`` as :func:`genesis`; a leg that does not end within
+    ``test.max_cycles`` raises :class:`pavegrid.SimulationError`.
     """
     path = None if out is None else os.fspath(out)
-    raw = _core.triaxial_test(specimen.native, path, progress, threads)
+    snap = None if snapshots is None else os.fspath(snapshots)
+    raw = _core.triaxial_test(specimen.native, path, progress, threads, snap)
     raw["checks"] = _checks(raw["checks"])
     raw["initial_dimensions"] = tuple(raw["initial_dimensions"])
     return TestResult(out=path, **raw)

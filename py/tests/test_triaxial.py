@@ -231,6 +231,21 @@ def test_test_file_is_written_and_loads(tested):
         assert f["samples"].shape == (len(r.samples["time_s"]), len(tx.SAMPLE_LABELS))
 
 
+def test_snapshots_are_written_and_change_nothing(tested, small, tmp_path):
+    r, _, _ = tested
+    s, _ = small
+    snap = tmp_path / "snap"
+    r2 = tx.triaxial_test(s.copy(), snapshots=snap)
+    names = sorted(p.name for p in snap.iterdir())
+    labels = ["start", "cycle1_peak", "cycle1_end"]
+    assert names == sorted(f"{lab}_{kind}.vtp" for lab in labels for kind in ("balls", "contacts"))
+    balls = (snap / "start_balls.vtp").read_text()
+    assert "<VTKFile" in balls and f'NumberOfPoints="{s.model().ball_count}"' in balls
+    # Writing them does not touch the run: the same bits as the test without snapshots.
+    np.testing.assert_array_equal(r2.resilient_moduli, r.resilient_moduli)
+    np.testing.assert_array_equal(r2.samples["deviator_stress_pa"], r.samples["deviator_stress_pa"])
+
+
 def test_save_load_round_trip(small, tmp_path):
     s, _ = small
     p = tmp_path / "small.h5"

@@ -449,13 +449,7 @@ pub(crate) fn triaxial(a: &TriaxialArgs) -> CmdResult<i32> {
             if !a.snapshots {
                 return Ok(());
             }
-            std::fs::create_dir_all(&snap_dir).map_err(|e| triaxial::Error::File {
-                path: snap_dir.clone(),
-                message: e.to_string(),
-            })?;
-            m.write_balls_vtp(&snap_dir.join(format!("{label}_balls.vtp")))?;
-            m.write_contacts_vtp(&snap_dir.join(format!("{label}_contacts.vtp")))?;
-            Ok(())
+            triaxial::io::write_snapshot(&snap_dir, label, m)
         };
         triaxial::triaxial_test_with_snapshots(&mut specimen, &mut obs, &mut snap)
     };

@@ -431,16 +431,19 @@ fn test_dict<'py>(py: Python<'py>, s: &Specimen, r: &TestResult) -> PyResult<Bou
 ///
 /// Returns the test's scalars, ``samples`` (a dict of (k,) arrays keyed by the sample labels), ``cycles``
 /// (a dict per load-unload cycle: ``resilient_modulus``, …) and ``checks``. With ``out``, the test is also
-/// written there as HDF5 (samples, cycles, the final state). ``threads`` sets the engine's threads (``None``:
-/// as they are). GIL, progress and Ctrl-C as :func:`triaxial_genesis`.
+/// written there as HDF5 (samples, cycles, the final state). With ``snapshots`` (a folder), VTK files of the
+/// balls (grains and grid) and contact forces are written there at the test's start and at every cycle's
+/// peak and end (``start_balls.vtp``, ``cycle1_peak_contacts.vtp``, …). ``threads`` sets the engine's
+/// threads (``None``: as they are). GIL, progress and Ctrl-C as :func:`triaxial_genesis`.
 #[pyfunction]
-#[pyo3(signature = (specimen, out = None, progress = None, threads = None))]
+#[pyo3(signature = (specimen, out = None, progress = None, threads = None, snapshots = None))]
 fn triaxial_test<'py>(
     py: Python<'py>,
     mut specimen: PyRefMut<'py, PySpecimen>,
     out: Option<PathBuf>,
     progress: Option<Py<PyAny>>,
     threads: Option<usize>,
+    snapshots: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
     check_progress(progress.as_ref(), py)?;
     let s = &mut specimen.inner;
@@ -449,9 +452,14 @@ fn triaxial_test<'py>(
     }
     let (joined, py_err) = py.detach(|| {
         watched(progress.as_ref(), None, |report| {
-            let r = ::triaxial::triaxial_test_observed(s, &mut |p: &StageProgress| {
-                report(report_of(p))
-            })?;
+            let r = ::triaxial::triaxial_test_with_snapshots(
+                s,
+                &mut |p: &StageProgress| report(report_of(p)),
+                &mut |label, m| match &snapshots {
+                    Some(dir) => io::write_snapshot(dir, label, m),
+                    None => Ok(()),
+                },
+            )?;
             if let Some(path) = &out {
                 io::save_test(s, &r, path)?;
             }

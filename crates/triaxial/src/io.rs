@@ -210,3 +210,22 @@ pub fn write_text(path: &Path, text: &str) -> Result<()> {
     dem_core::write_atomic(path, text.as_bytes())?;
     Ok(())
 }
+
+/// Writes one snapshot of `model` into `dir` (created if missing): `{label}_balls.vtp` (every ball,
+/// grains and grid, with velocity, force and group) and `{label}_contacts.vtp` (the contact forces as
+/// lines between the ball centres: the force chains), each written atomically. The hook of
+/// [`crate::triaxial_test_with_snapshots`] calls this as `write_snapshot(dir, label, model)` in the
+/// CLI's `triaxial --snapshots` and Python's `triaxial_test(..., snapshots=dir)`.
+///
+/// # Errors
+/// [`Error::File`] for a folder that cannot be made; [`Error::Engine`] for a file that cannot be
+/// written.
+pub fn write_snapshot(dir: &Path, label: &str, model: &Model) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::File {
+        path: dir.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    model.write_balls_vtp(&dir.join(format!("{label}_balls.vtp")))?;
+    model.write_contacts_vtp(&dir.join(format!("{label}_contacts.vtp")))?;
+    Ok(())
+}

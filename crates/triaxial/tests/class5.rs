@@ -16,13 +16,14 @@
 //! What does not match, measured (see the issue note and the README): the C5n porosity. The
 //! three measurement spheres give 0.366 (the memo's seed 10000), 0.366 and 0.371 (seeds 1, 2):
 //! mean 0.3675, 0.0155 below the memo's 0.383, outside the issue's ± 0.01. The whole-vessel value
-//! is 0.414 (wall effect). What we found: the sphere radius is not the cause (0.357-0.369 over
-//! r = 30-60 mm for seed 10000, `examples/spheres.rs`); the same grains at 1 MPa in the AG cuboid
-//! give 0.382 against the memo's 0.379, so the gap appears at 150 kPa in the cylinder only; there
-//! step 4 runs 56,000-67,000 cycles (AG: 15,900) and ends on the equilibrium ratio (8.0e-3, the
-//! walls converge early), and a frictionless packing densifies towards random close packing
-//! (≈ 0.36) for as long as it keeps moving. The memo prints no cycle counts and not its ratio's
-//! definition (ours: mean unbalanced force over mean contact force), the likeliest difference.
+//! is 0.414 (wall effect). What we found: the gap belongs to the cylindrical vessel. The same
+//! grains at the same 150 kPa in the AG cuboid (120 × 120 × 240 mm) give 0.378 / 0.385 (seeds
+//! 10000 / 1), within 0.01 of the memo, also after a step 4 as long as the cylinder's (58,600
+//! cycles), while the cylinder gives 0.366 at 150 kPa and 0.363 at 1 MPa
+//! (`examples/vessel.rs`); the sphere radius is not the cause (0.356-0.369 over r = 20-60 mm,
+//! `examples/spheres.rs`), nor is the stopping point (ε_lim 0.04: 0.371). Not resolved: the
+//! likeliest difference is the lateral wall (ours one smooth cylinder servoed radially; PFC's
+//! probably faceted).
 //! The test therefore checks the three-seed mean against 0.383 with ± 0.02 — wider than the
 //! issue's ± 0.01, which is NOT met — so that a regression further away still fails.
 
