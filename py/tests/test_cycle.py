@@ -8,7 +8,7 @@ import pytest
 
 import pavegrid
 
-from scenes import box_of_grains
+from scenes import box_of_grains, two_grains
 
 
 def test_progress_callback_is_called_and_ends_at_total():
@@ -103,3 +103,19 @@ def test_set_threads_gives_identical_results():
     b.set_threads(None)
     with pytest.raises(pavegrid.ConfigError, match="threads"):
         b.set_threads(0)
+
+
+def test_a_short_call_returns_when_its_work_ends_not_at_the_next_poll():
+    """The watcher wakes when the work ends: 20 calls of cycle(1) used to wait a whole 50 ms poll each
+    (≥ 1 s together); now they return as soon as the cycle is done. Not a speed measurement (that is
+    benches/): the bound is the old floor, which no machine can beat with a fixed wait."""
+    import time
+
+    m, _, _ = two_grains(effective_modulus=29e9, stiffness_ratio=1.0, friction=0.4)
+    m.cycle(1)
+    t0 = time.perf_counter()
+    for _ in range(20):
+        m.cycle(1)
+    elapsed = time.perf_counter() - t0
+    assert m.cycle_count == 21
+    assert elapsed < 20 * 0.050, f"20 × cycle(1) took {elapsed:.3f} s"

@@ -11,8 +11,18 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-/// How often the calling thread wakes up to check for Ctrl-C and report progress.
+/// How often the calling thread wakes up to check for Ctrl-C and report progress while the work runs
+/// (the work's end wakes it at once).
 pub const POLL: Duration = Duration::from_millis(50);
+
+/// Unparks a thread when dropped.
+struct Unpark(std::thread::Thread);
+
+impl Drop for Unpark {
+    fn drop(&mut self) {
+        self.0.unpark();
+    }
+}
 
 /// What [`watched`] saw: the work's own outcome (`Err`: it panicked) and the exception raised on the calling
 /// thread (Ctrl-C's `KeyboardInterrupt`, or the callback's own), if any, which stopped the work at its next
@@ -47,9 +57,15 @@ where
             }
             !stop.load(Ordering::Relaxed)
         };
+        // The worker wakes the caller as it ends (also by a panic: the guard's drop), so a short call
+        // returns at once instead of at the next poll.
+        let caller = std::thread::current();
         let worker = std::thread::Builder::new()
             .name("pavegrid-worker".into())
-            .spawn_scoped(s, move || work(&report))
+            .spawn_scoped(s, move || {
+                let _wake = Unpark(caller);
+                work(&report)
+            })
             .map_err(|e| {
                 pyo3::exceptions::PyRuntimeError::new_err(format!(
                     "could not start the worker thread: {e}"
