@@ -16,6 +16,9 @@ cd "$(dirname "$0")/.."
 # ~32,000 lines of its own) that extrapolates to about 2-2.5 minutes cold, well under a minute warm.
 ./scripts/check_standalone.sh --grep-only
 PY="${PYTHON:-python3}"
+# The house rules (issue 12): no source file over 1,200 lines, no import circle between the files
+# of a crate (< 1 s).
+"$PY" scripts/check_house.py
 "$PY" -m pip install -q "cmake>=3.26" ninja
 CMAKE="$("$PY" -c 'import cmake, os; print(os.path.join(cmake.CMAKE_BIN_DIR, "cmake"))')"
 export CMAKE

@@ -471,23 +471,6 @@ pub(crate) trait OverlapCheck: ContactLaw + Sized {
     }
 }
 impl OverlapCheck for Linear {}
-impl OverlapCheck for Hill {
-    #[inline(always)]
-    fn chunk_bb<const ENERGY: bool>(
-        keys: ChunkKeys,
-        st: &mut [Self::State],
-        os: &mut [ContactOut],
-        ws: Option<&mut [[f64; 2]]>,
-        dt: f64,
-        ratio: f64,
-    ) -> usize {
-        if ENERGY {
-            scalar_chunk_bb::<Self, ENERGY>(keys, st, os, ws, dt, ratio)
-        } else {
-            crate::kernel::hill_chunk_bb(keys, st, os, dt, ratio)
-        }
-    }
-}
 impl OverlapCheck for LinearPbond {
     fn check_overlap(s: &Self::State) -> bool {
         s.bond != crate::model::pbond::BondState::Bonded

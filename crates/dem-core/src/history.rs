@@ -1,7 +1,5 @@
 //! Histories: quantities sampled every N cycles into columns.
 
-use crate::error::{Error, Result};
-use crate::world::Model;
 use serde::{Deserialize, Serialize};
 
 /// A quantity a history can record.
@@ -83,61 +81,6 @@ impl HistoryItem {
             HistoryItem::BallForce { id, axis } => format!("ball_force.{id}.{}", ax(axis)),
         }
     }
-
-    fn value(&self, m: &Model) -> f64 {
-        let wall = |name: &str| m.wall_index(name).ok();
-        let ball = |id: &u64| m.index_of(*id).ok();
-        let nan = f64::NAN;
-        match self {
-            HistoryItem::Cycle => m.cycle_count() as f64,
-            HistoryItem::Time => m.time(),
-            HistoryItem::TimeStep => m.time_step(),
-            HistoryItem::KineticEnergy => m.kinetic_energy(),
-            HistoryItem::StrainEnergy => m.strain_energy(),
-            HistoryItem::UnbalancedRatio => m.unbalanced_ratio(),
-            HistoryItem::WallStress { wall: w } => wall(w).map(|k| m.wall_stress(k)).unwrap_or(nan),
-            HistoryItem::WallForce { wall: w, axis } => {
-                wall(w).map(|k| m.wall_force(k)[*axis]).unwrap_or(nan)
-            }
-            HistoryItem::WallDisplacement { wall: w, axis } => wall(w)
-                .map(|k| m.walls()[k].displacement[*axis])
-                .unwrap_or(nan),
-            HistoryItem::BallPosition { id, axis } => {
-                ball(id).map(|i| m.balls().pos[i][*axis]).unwrap_or(nan)
-            }
-            HistoryItem::BallVelocity { id, axis } => {
-                ball(id).map(|i| m.balls().vel[i][*axis]).unwrap_or(nan)
-            }
-            HistoryItem::BallForce { id, axis } => ball(id)
-                .map(|i| m.unbalanced_force(i)[*axis])
-                .unwrap_or(nan),
-        }
-    }
-
-    fn validate(&self, m: &Model) -> Result<()> {
-        let axis_ok = |a: usize| {
-            if a < 3 {
-                Ok(())
-            } else {
-                Err(Error::invalid("history.axis", a, "must be 0, 1 or 2"))
-            }
-        };
-        match self {
-            HistoryItem::WallStress { wall } => m.wall_index(wall).map(|_| ()),
-            HistoryItem::WallForce { wall, axis }
-            | HistoryItem::WallDisplacement { wall, axis } => {
-                m.wall_index(wall)?;
-                axis_ok(*axis)
-            }
-            HistoryItem::BallPosition { id, axis }
-            | HistoryItem::BallVelocity { id, axis }
-            | HistoryItem::BallForce { id, axis } => {
-                m.index_of(*id)?;
-                axis_ok(*axis)
-            }
-            _ => Ok(()),
-        }
-    }
 }
 
 /// Recorded histories.
@@ -154,9 +97,6 @@ pub struct History {
 impl History {
     pub(crate) fn due(&self, cycle: u64) -> bool {
         self.every > 0 && !self.items.is_empty() && cycle.is_multiple_of(self.every)
-    }
-    pub(crate) fn sample(&self, m: &Model) -> Vec<f64> {
-        self.items.iter().map(|it| it.value(m)).collect()
     }
     pub(crate) fn push(&mut self, row: Vec<f64>) {
         self.rows.push(row);
@@ -175,30 +115,5 @@ impl History {
             s.push('\n');
         }
         s
-    }
-}
-
-impl Model {
-    /// Records `items` every `every` cycles (replacing earlier settings; recorded rows are kept
-    /// when the items are unchanged).
-    pub fn set_history(&mut self, every: u64, items: Vec<HistoryItem>) -> Result<()> {
-        for it in &items {
-            it.validate(self)?;
-        }
-        if items != self.history.items {
-            self.history.rows.clear();
-        }
-        self.history.every = every;
-        self.history.items = items;
-        Ok(())
-    }
-    /// The recorded history.
-    pub fn history(&self) -> &History {
-        &self.history
-    }
-    /// Records a sample now.
-    pub fn sample_history(&mut self) {
-        let row = self.history.sample(self);
-        self.history.push(row);
     }
 }

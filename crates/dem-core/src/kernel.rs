@@ -19,10 +19,30 @@
 // lanes must give the scalar path's bits even then.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use crate::contact::{ChunkKeys, ContactOut, StiffRow, scalar_chunk_bb};
+use crate::contact::{ChunkKeys, ContactOut, OverlapCheck, StiffRow, scalar_chunk_bb};
 use crate::math::Vec3;
 use crate::model::{Hill, HillState};
 use std::sync::atomic::{AtomicBool, Ordering};
+
+/// The hill model's ball-ball force pass runs this file's four-lane kernel (the energy pass, which
+/// also needs the works, runs the scalar one).
+impl OverlapCheck for Hill {
+    #[inline(always)]
+    fn chunk_bb<const ENERGY: bool>(
+        keys: ChunkKeys,
+        st: &mut [Self::State],
+        os: &mut [ContactOut],
+        ws: Option<&mut [[f64; 2]]>,
+        dt: f64,
+        ratio: f64,
+    ) -> usize {
+        if ENERGY {
+            scalar_chunk_bb::<Self, ENERGY>(keys, st, os, ws, dt, ratio)
+        } else {
+            hill_chunk_bb(keys, st, os, dt, ratio)
+        }
+    }
+}
 
 /// Tests set this to run the scalar paths everywhere, to compare them with the four-lane ones
 /// (both give the same bits, so flipping it never changes a result).

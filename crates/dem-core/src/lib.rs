@@ -31,6 +31,7 @@ pub mod body;
 pub mod checkpoint;
 pub mod contact;
 mod detect;
+pub mod energy;
 pub mod error;
 pub mod generate;
 pub mod history;

@@ -641,12 +641,12 @@ pub fn backcalculate_many(setup: &Setup, basins: &[Basin]) -> Vec<Result<Fit>> {
     basins.par_iter().map(|b| backcalculate(setup, b)).collect()
 }
 
-/// Backcalculates the stations of a basin CSV ([`crate::config::parse_basins_csv`]) in parallel: each station
+/// Backcalculates the stations of a basin CSV ([`crate::basins::parse_basins_csv`]) in parallel: each station
 /// uses its own load when the file gives one, else `setup.load`. Results in order; a failing station carries its
 /// error.
 pub fn backcalculate_stations(
     setup: &Setup,
-    stations: &[crate::config::Station],
+    stations: &[crate::basins::Station],
 ) -> Vec<Result<Fit>> {
     stations
         .par_iter()

@@ -21,6 +21,10 @@ use crate::solver::{Accuracy, responses_with};
 use crate::structure::{InterfaceSide, Structure};
 use serde::{Deserialize, Serialize};
 
+/// Median geogrid gain factor of the report's Table 6.7 (line 516; 24 DEM cases, 1.45-2.52): the
+/// default gain of a design comparison (also `lea::defaults::TABLE_6_7_MEDIAN_GAIN`).
+pub const TABLE_6_7_MEDIAN_GAIN: f64 = 1.73;
+
 /// Unit in which a fatigue law takes the asphalt modulus.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -19,9 +19,7 @@ pub const POISSON_BASE: f64 = 0.40;
 /// Poisson's ratio of soils and the stiff layer (MnPAVE default).
 pub const POISSON_SOIL: f64 = 0.45;
 
-const MM: f64 = 1e-3;
-const MPA: f64 = 1e6;
-const INCH: f64 = 0.0254;
+use crate::units::{INCH, MM, MPA};
 
 /// One of the 270 MnPAVE structures of Appendix C (Tables C.1-C.10, lines 1780-2109).
 #[derive(Clone, Debug, PartialEq)]
@@ -122,8 +120,7 @@ pub fn appendix_c_structures() -> Result<Vec<Structure>> {
 /// axle ([`crate::damage::APPENDIX_C_ESALS`]).
 pub const APPENDIX_C_REPETITIONS: f64 = crate::damage::APPENDIX_C_ESALS;
 
-/// Median geogrid gain factor of the report's Table 6.7 (line 516; 24 DEM cases, 1.45-2.52).
-pub const TABLE_6_7_MEDIAN_GAIN: f64 = 1.73;
+pub use crate::damage::TABLE_6_7_MEDIAN_GAIN;
 
 /// An Appendix C structure as a one-season (late-spring) design with the Appendix C traffic per "year" and the
 /// `appendix_c_fit` transfer functions, so that its damage factor is directly comparable with the report's.
@@ -439,7 +436,7 @@ pub fn fwd_run() -> Result<(Structure, FwdTest)> {
 
 /// `pavegrid backcalc` with no file: the TH 72 section of Table 3.1 (seeds, [`th72_bounds`], stiff layer's
 /// modulus fixed at its 5000 MPa seed) and the two average basins of Table 2.2 at 45.42 kN.
-pub fn backcalc_run() -> Result<(crate::backcalc::Setup, Vec<crate::config::Station>)> {
+pub fn backcalc_run() -> Result<(crate::backcalc::Setup, Vec<crate::basins::Station>)> {
     let test = th72_fwd_test();
     let mut setup = crate::backcalc::Setup::new(th72_section()?);
     setup.bounds = th72_bounds();
@@ -448,7 +445,7 @@ pub fn backcalc_run() -> Result<(crate::backcalc::Setup, Vec<crate::config::Stat
     setup.plate_radius = test.plate_radius;
     let stations = th72_average_basins()
         .into_iter()
-        .map(|(name, basin)| crate::config::Station {
+        .map(|(name, basin)| crate::basins::Station {
             name: name.to_string(),
             load: Some(test.load),
             basin,

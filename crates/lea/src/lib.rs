@@ -69,6 +69,7 @@
 #![warn(missing_docs)]
 
 pub mod backcalc;
+pub mod basins;
 pub mod config;
 pub mod damage;
 pub mod defaults;
@@ -82,6 +83,7 @@ pub mod response;
 pub mod solver;
 pub mod special;
 pub mod structure;
+pub mod units;
 
 pub use error::{Error, Result};
 pub use load::{CircularLoad, Point, dual_tires};

@@ -1,0 +1,505 @@
+//! The cycle: `cycle` and its observed and controlled variants, `step` (law of motion, walls,
+//! rebuild, force pass, gather, wall loads and servos, time step), the integrator, the force pass,
+//! and the deterministic sums the energies use.
+
+use super::*;
+
+impl Model {
+    // ------------------------------------------------------------------ the cycle
+
+    /// Runs `n` cycles.
+    pub fn cycle(&mut self, n: u64) -> Result<()> {
+        self.cycle_with(n, |_| true).map(|_| ())
+    }
+
+    /// Runs up to `n` cycles, calling `observer` after every cycle (it should be cheap; throttle
+    /// any drawing yourself); the run stops early when the observer returns `false`. Returns the
+    /// cycles done. Splitting a run into several calls gives the same result as one call.
+    pub fn cycle_with(
+        &mut self,
+        n: u64,
+        mut observer: impl FnMut(&Progress) -> bool + Send,
+    ) -> Result<u64> {
+        let pool = self.pool.clone();
+        let mut run = || -> Result<u64> {
+            self.prepare_inner()?;
+            self.check_dt = true;
+            for k in 0..n {
+                self.step()?;
+                let last = k + 1 == n;
+                if last {
+                    self.sync_forces();
+                }
+                let p = Progress {
+                    done: k + 1,
+                    total: n,
+                    cycle: self.cycle,
+                    time: self.time,
+                };
+                if !observer(&p) {
+                    if !last {
+                        self.sync_forces();
+                    }
+                    return Ok(k + 1);
+                }
+            }
+            Ok(n)
+        };
+        match pool {
+            Some(p) => p.install(run),
+            None => run(),
+        }
+    }
+
+    /// Runs up to `n` cycles, handing the model itself to `control` after every cycle, so that a
+    /// test protocol can read wall stresses and positions and steer walls, servos, contact
+    /// properties or parameters cycle by cycle without the cost of a `cycle(1)` call per cycle.
+    /// What `control` changes takes effect from the next cycle (a change that needs the forces
+    /// primed or the time step re-estimated gets it before that cycle, as at the start of a
+    /// `cycle` call). The run stops early when `control` returns `false`. Returns the cycles
+    /// done.
+    ///
+    /// Ball forces ([`crate::BallStore`]'s `force` column, [`Model::unbalanced_force`],
+    /// [`Model::unbalanced_ratio`]) are gathered lazily inside the cycle; call
+    /// [`Model::gather_forces`] in `control` before reading them.
+    pub fn cycle_controlled(
+        &mut self,
+        n: u64,
+        mut control: impl FnMut(&mut Model, &Progress) -> bool + Send,
+    ) -> Result<u64> {
+        let pool = self.pool.clone();
+        let mut run = || -> Result<u64> {
+            self.prepare_inner()?;
+            self.check_dt = true;
+            for k in 0..n {
+                self.step()?;
+                let p = Progress {
+                    done: k + 1,
+                    total: n,
+                    cycle: self.cycle,
+                    time: self.time,
+                };
+                let go = control(self, &p);
+                if !go || k + 1 == n {
+                    self.sync_forces();
+                    return Ok(k + 1);
+                }
+                if self.needs_prime || self.needs_dt_init {
+                    self.prepare_inner()?;
+                }
+            }
+            Ok(n)
+        };
+        match pool {
+            Some(p) => p.install(run),
+            None => run(),
+        }
+    }
+
+    /// Sets every ball's velocity and spin to zero (PFC's `calm`): used while a cloud of
+    /// overlapping grains relaxes, so that the energy stored in its overlaps does not fling the
+    /// grains across the vessel.
+    pub fn calm(&mut self) {
+        for v in self.balls.vel.iter_mut() {
+            *v = Vec3::zeros();
+        }
+        for w in self.balls.spin.iter_mut() {
+            *w = Vec3::zeros();
+        }
+    }
+
+    /// Gathers the contact forces and moments of the last force pass onto the balls (the
+    /// `force` and `moment` columns), as the end of every `cycle` call does. Only needed inside
+    /// [`Model::cycle_controlled`]'s `control`.
+    pub fn gather_forces(&mut self) {
+        self.sync_forces();
+    }
+
+    fn step(&mut self) -> Result<()> {
+        let dt = self.dt;
+        // 1. Law of motion. Velocities are at half steps: the update from v(t − Δt_prev/2) to
+        // v(t + Δt/2) spans ½(Δt_prev + Δt), which is Δt for a constant step.
+        let h = if self.prev_dt > 0.0 {
+            0.5 * (self.prev_dt + dt)
+        } else {
+            dt
+        };
+        let rep = self.integrate(h, dt);
+        if let Some(i) = rep.bad {
+            return Err(Error::Unstable {
+                kind: Instability::NonFinite,
+                cycle: self.cycle + 1,
+                detail: format!(
+                    "ball id {} has a non-finite position, velocity or spin (position {:?}, velocity {:?})",
+                    self.balls.id[i],
+                    crate::math::arr(&self.balls.pos[i]),
+                    crate::math::arr(&self.balls.vel[i])
+                ),
+            });
+        }
+        // 2. Walls move.
+        for w in self.walls.iter_mut() {
+            self.detect.wall_moved += w.surface_speed() * dt;
+            w.advance(dt);
+        }
+        // 3. Contact detection when needed.
+        let md = rep.max_disp2.sqrt();
+        let skin = self.detect.skin;
+        if self.needs_rebuild || 2.0 * md >= skin || md + self.detect.wall_moved >= skin {
+            self.rebuild();
+            self.check_dt = true;
+        }
+        // 4-5. Force pass and gather.
+        self.force_pass(dt)?;
+        self.after_forces(dt);
+        self.needs_prime = false;
+        self.cycle += 1;
+        self.prev_dt = dt;
+        self.time += dt;
+        if self.params.energy_tracking {
+            self.energy.local_damping += rep.damping_work;
+            self.energy.body_work += rep.body_work;
+        }
+        // 6. Time step for the next cycle.
+        let auto =
+            matches!(self.params.time_step, TimeStep::Auto(_)) || self.params.density_scaling;
+        let check = std::mem::take(&mut self.check_dt);
+        if auto && self.cycle.is_multiple_of(self.params.timestep_interval) {
+            self.update_time_step()?;
+        } else if check {
+            self.check_time_step()?;
+        }
+        // 7. Kinetic-energy check.
+        if self.cycle.is_multiple_of(self.params.check_interval) {
+            let ke = self.kinetic_energy();
+            let floor = 0.5 * self.balls.mass.iter().sum::<f64>();
+            let reference = self.ke_checked.max(floor);
+            if !ke.is_finite() || ke > self.params.kinetic_energy_growth_limit * reference {
+                return Err(Error::Unstable {
+                    kind: Instability::KineticEnergyBlowUp,
+                    cycle: self.cycle,
+                    detail: format!(
+                        "kinetic energy {ke:e} J grew more than {}× since cycle {} ({:e} J)",
+                        self.params.kinetic_energy_growth_limit,
+                        self.cycle - self.params.check_interval,
+                        self.ke_checked
+                    ),
+                });
+            }
+            self.ke_checked = ke;
+        }
+        // 8. Histories.
+        if self.history.due(self.cycle) {
+            self.sync_forces();
+            let row = self.history_row();
+            self.history.push(row);
+        }
+        Ok(())
+    }
+
+    fn integrate(&mut self, h: f64, dt: f64) -> IntegrateReport {
+        if self.params.energy_tracking {
+            self.integrate_impl::<true>(h, dt)
+        } else {
+            self.integrate_impl::<false>(h, dt)
+        }
+    }
+
+    /// The law of motion (central differences with PFC local damping F_d = −α|F| sign(v), per
+    /// component); reports the largest displacement since the last rebuild and the first ball
+    /// whose state is not finite.
+    fn integrate_impl<const ENERGY: bool>(&mut self, h: f64, dt: f64) -> IntegrateReport {
+        let alphas = self.damping_by_group();
+        let g = v3(self.params.gravity);
+        let b = &mut self.balls;
+        let build = &self.detect.pos_at_build;
+        let (pos, vel, spin) = (&mut b.pos, &mut b.vel, &mut b.spin);
+        let (force, moment) = (&mut b.force, &mut b.moment);
+        let (af, am) = (&b.applied_force, &b.applied_moment);
+        let (csr, out) = (&self.csr, &self.out);
+        let (mass, im, ii, fix, group) = (
+            &b.mass,
+            &b.inertial_mass,
+            &b.inertial_inertia,
+            &b.fix,
+            &b.group,
+        );
+        let reports: Vec<IntegrateReport> = pos
+            .par_chunks_mut(BALL_CHUNK)
+            .zip(vel.par_chunks_mut(BALL_CHUNK))
+            .zip(spin.par_chunks_mut(BALL_CHUNK))
+            .zip(force.par_chunks_mut(BALL_CHUNK))
+            .zip(moment.par_chunks_mut(BALL_CHUNK))
+            .enumerate()
+            .map(|(ci, ((((ps, vs), ws), fs), ms))| {
+                let mut r = IntegrateReport::default();
+                let r0 = ci * BALL_CHUNK;
+                let n = ps.len();
+                let rg = r0..r0 + n;
+                let (af, am) = (&af[rg.clone()], &am[rg.clone()]);
+                let (mass, im, ii, fix, group) = (
+                    &mass[rg.clone()],
+                    &im[rg.clone()],
+                    &ii[rg.clone()],
+                    &fix[rg.clone()],
+                    &group[rg.clone()],
+                );
+                let build = &build[rg];
+                for k in 0..n {
+                    // The contact sums of the last force pass (gathered here, not in a pass of
+                    // their own: one parallel region less per cycle).
+                    let (fc, mc) = contact::gather_one(csr, out, r0 + k);
+                    fs[k] = fc;
+                    ms[k] = mc;
+                    let f = fc + g * mass[k] + af[k];
+                    let m = mc + am[k];
+                    let (v0, w0) = (vs[k], ws[k]);
+                    let (dtm, dti) = (h / im[k], h / ii[k]);
+                    let alpha = alphas[group[k] as usize];
+                    let fd = f.abs().component_mul(&v0.map(sgn)) * -alpha;
+                    let md = m.abs().component_mul(&w0.map(sgn)) * -alpha;
+                    let mut v = v0 + (f + fd) * dtm;
+                    let mut w = w0 + (m + md) * dti;
+                    let fx = fix[k];
+                    if fx.0 != 0 {
+                        for a in 0..3 {
+                            if fx.translation(a) {
+                                v[a] = v0[a];
+                            }
+                            if fx.rotation(a) {
+                                w[a] = w0[a];
+                            }
+                        }
+                    }
+                    let dx = v * dt;
+                    if ENERGY {
+                        let (mut fdx, mut mdw) = (fd, md);
+                        for a in 0..3 {
+                            if fx.translation(a) {
+                                fdx[a] = 0.0;
+                            }
+                            if fx.rotation(a) {
+                                mdw[a] = 0.0;
+                            }
+                        }
+                        r.damping_work -= (fdx.dot(&(v0 + v)) + mdw.dot(&(w0 + w))) * 0.5 * h;
+                        r.body_work +=
+                            (g * mass[k]).dot(&dx) + af[k].dot(&dx) + am[k].dot(&(w * dt));
+                    }
+                    let p = ps[k] + dx;
+                    ps[k] = p;
+                    vs[k] = v;
+                    ws[k] = w;
+                    let d2 = (p - build[k]).norm_squared();
+                    if !(d2 + v.norm_squared() + w.norm_squared()).is_finite() {
+                        if r.bad.is_none() {
+                            r.bad = Some(r0 + k);
+                        }
+                    } else if d2 > r.max_disp2 {
+                        r.max_disp2 = d2;
+                    }
+                }
+                r
+            })
+            .collect();
+        let mut out = IntegrateReport::default();
+        for r in reports {
+            out.max_disp2 = out.max_disp2.max(r.max_disp2);
+            if out.bad.is_none() {
+                out.bad = r.bad;
+            }
+            out.damping_work += r.damping_work;
+            out.body_work += r.body_work;
+        }
+        out
+    }
+
+    /// Runs every force kernel; errors on excessive overlap.
+    pub(crate) fn force_pass(&mut self, dt: f64) -> Result<()> {
+        if self.params.energy_tracking {
+            self.work.resize(self.out.len(), [0.0; 2]);
+            self.force_pass_impl::<true>(dt)
+        } else {
+            self.force_pass_impl::<false>(dt)
+        }
+    }
+
+    #[allow(unused_assignments)] // the last array of `for_each_contact_array!` advances offsets nobody reads
+    fn force_pass_impl<const E: bool>(&mut self, dt: f64) -> Result<()> {
+        let ratio = self.params.max_overlap_ratio;
+        let balls = &self.balls;
+        let walls = &self.walls;
+        let mut out: &mut [ContactOut] = &mut self.out;
+        let mut work: &mut [[f64; 2]] = if E { &mut self.work } else { &mut [] };
+        let mut bad: Option<(bool, u32, u32, f64)> = None;
+        let mut slip = 0.0;
+        let mut dash = 0.0;
+        let mut loads = std::mem::take(&mut self.wall_loads);
+        loads.clear();
+        loads.resize(walls.len(), WallAcc::default());
+        for_each_contact_array!(self.contacts, |a, bb, L| {
+            let n = a.len();
+            let (o, rest) = std::mem::take(&mut out).split_at_mut(n);
+            out = rest;
+            let (w, wrest) = if E {
+                std::mem::take(&mut work).split_at_mut(n)
+            } else {
+                (&mut [][..], &mut [][..])
+            };
+            work = wrest;
+            let rep = if bb {
+                contact::forces_ball_ball::<L, E>(a, balls, dt, o, w, ratio)
+            } else {
+                contact::forces_ball_wall::<L, E>(a, balls, walls, dt, o, w, &mut loads, ratio)
+            };
+            if let (Some(c), None) = (rep.first_overlap, bad) {
+                let (i, j) = a.keys[c];
+                let gap = if bb {
+                    (balls.pos[j as usize] - balls.pos[i as usize]).norm()
+                        - balls.radius[i as usize]
+                        - balls.radius[j as usize]
+                } else {
+                    walls[j as usize]
+                        .contact_geom(&balls.pos[i as usize], balls.radius[i as usize])
+                        .map(|g| g.gap)
+                        .unwrap_or(0.0)
+                };
+                bad = Some((bb, i, j, -gap));
+            }
+            if E {
+                let (s, d) = det_sum2(w);
+                slip += s;
+                dash += d;
+            }
+        });
+        self.wall_loads = loads;
+        if E {
+            self.energy.slip += slip;
+            self.energy.dashpot += dash;
+        }
+        if let Some((bb, i, j, ov)) = bad {
+            let ri = self.balls.radius[i as usize];
+            let detail = if bb {
+                let rj = self.balls.radius[j as usize];
+                format!(
+                    "contact between ball ids {} and {} overlaps {ov:e} m, more than {} × the smaller radius {:e} m",
+                    self.balls.id[i as usize],
+                    self.balls.id[j as usize],
+                    ratio,
+                    ri.min(rj)
+                )
+            } else {
+                format!(
+                    "contact between ball id {} and wall `{}` overlaps {ov:e} m, more than {} × the radius {ri:e} m",
+                    self.balls.id[i as usize], self.walls[j as usize].name, ratio
+                )
+            };
+            return Err(Error::Unstable {
+                kind: Instability::ExcessiveOverlap,
+                cycle: self.cycle + 1,
+                detail,
+            });
+        }
+        Ok(())
+    }
+
+    /// Gathers ball forces, wall loads, boundary work and servo velocities after a force pass.
+    /// Sums the last force pass into the balls' force and moment columns. The law of motion
+    /// does this itself at the start of each cycle; it is needed only where the columns are
+    /// read between cycles (the end of a run, after priming, history samples).
+    pub(crate) fn sync_forces(&mut self) {
+        contact::gather(
+            &self.csr,
+            &self.out,
+            &mut self.balls.force,
+            &mut self.balls.moment,
+        );
+    }
+
+    pub(super) fn after_forces(&mut self, dt: f64) {
+        // Wall loads were summed by the ball-wall kernels (sequential, in a fixed order).
+        if self.params.energy_tracking {
+            let power: f64 = self.wall_loads.iter().map(|l| l.power).sum();
+            self.energy.boundary_work -= power * dt;
+        }
+        // Servos set the wall velocities for the next cycle.
+        for k in 0..self.servos.len() {
+            let s = self.servos[k].clone();
+            if !s.enabled {
+                continue;
+            }
+            let Ok(w) = self.wall_index(&s.wall) else {
+                continue;
+            };
+            let speed = s.speed(
+                self.wall_stress(w),
+                self.wall_area(w),
+                self.wall_loads.get(w).map(|l| l.kn).unwrap_or(0.0),
+                self.dt,
+            );
+            let wall = &mut self.walls[w];
+            match &wall.shape {
+                WallShape::Plane { normal, .. } => {
+                    wall.velocity = [normal[0] * speed, normal[1] * speed, normal[2] * speed]
+                }
+                WallShape::Rectangle { u, v, .. } => {
+                    let n = v3(*u).cross(&v3(*v));
+                    wall.velocity = [n.x * speed, n.y * speed, n.z * speed];
+                }
+                WallShape::Cylinder { .. } => wall.radial_velocity = -speed,
+            }
+        }
+    }
+
+    /// Kinetic energy Σ ½ m v² + ½ I ω² (J), with the inertial masses.
+    pub fn kinetic_energy(&self) -> f64 {
+        let b = &self.balls;
+        det_sum(b.len(), |i| {
+            0.5 * b.inertial_mass[i] * b.vel[i].norm_squared()
+                + 0.5 * b.inertial_inertia[i] * b.spin[i].norm_squared()
+        })
+    }
+
+    /// Strain energy stored in all contacts and bonds (J).
+    pub fn strain_energy(&self) -> f64 {
+        let mut e = 0.0;
+        for_each_contact_array_ref!(self.contacts, |a, _bb, L| {
+            e += det_sum(a.len(), |c| L::strain_energy(&a.state[c]));
+        });
+        e
+    }
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct IntegrateReport {
+    max_disp2: f64,
+    bad: Option<usize>,
+    damping_work: f64,
+    body_work: f64,
+}
+
+/// sign(x): 1, −1, or 0 (also for NaN). Written with branches, which the compiler turns into
+/// vector compares and masks (fewer instructions than arithmetic on the comparison results).
+#[inline(always)]
+fn sgn(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// A sum over `0..n` with fixed chunking: the same result for any thread count.
+pub(crate) fn det_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
+    let parts: Vec<f64> = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).map(&f).sum())
+        .collect();
+    parts.into_iter().sum()
+}
+
+fn det_sum2(w: &[[f64; 2]]) -> (f64, f64) {
+    (det_sum(w.len(), |k| w[k][0]), det_sum(w.len(), |k| w[k][1]))
+}

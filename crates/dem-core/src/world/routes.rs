@@ -1,0 +1,166 @@
+//! The contact-model assignment table and the routes it compiles to (group pair → model row), and the
+//! routing of new ball-ball and ball-wall pairs into the contact arrays.
+
+use super::lifecycle::is_bond;
+use super::*;
+
+impl Model {
+    // ------------------------------------------------------------------ assignment table
+
+    /// Sets the model for contacts between groups `a` and `b` (ball or wall groups; `"*"` is any).
+    /// Applies to contacts created from now on; [`Model::apply_assignments`] re-assigns existing
+    /// ones.
+    pub fn set_contact_model(&mut self, a: &str, b: &str, props: ModelProps) -> Result<()> {
+        self.table.set(a, b, props)?;
+        self.routes_dirty = true;
+        Ok(())
+    }
+
+    /// Replaces the whole assignment table (validated).
+    pub fn set_assignment_table(&mut self, table: AssignmentTable) -> Result<()> {
+        table.validate()?;
+        self.table = table;
+        self.routes_dirty = true;
+        Ok(())
+    }
+
+    /// The assignment table.
+    pub fn assignment_table(&self) -> &AssignmentTable {
+        &self.table
+    }
+
+    /// Discards every contact that is not a bond and re-creates the contacts from the table (their
+    /// history is lost), like PFC's `cmat apply`.
+    pub fn apply_assignments(&mut self) {
+        for_each_contact_array!(self.contacts, |a, _bb, L| {
+            let keep: Vec<bool> = a.state.iter().map(is_bond::<L>).collect();
+            a.retain_index(|r| keep[r]);
+        });
+        self.after_contacts_changed();
+        self.needs_rebuild = true;
+    }
+
+    pub(super) fn ensure_routes(&mut self) {
+        if !self.routes_dirty {
+            return;
+        }
+        let ng = self.groups.len();
+        self.routes_bb = vec![NO_ROUTE; ng * ng];
+        for a in 0..ng {
+            for b in 0..ng {
+                if let Some(r) = self.table.lookup(&self.groups[a], &self.groups[b]) {
+                    self.routes_bb[a * ng + b] = r as u32;
+                }
+            }
+        }
+        let nw = self.walls.len();
+        self.routes_bw = vec![NO_ROUTE; ng * nw];
+        for a in 0..ng {
+            for (w, wall) in self.walls.iter().enumerate() {
+                if let Some(r) = self.table.lookup(&self.groups[a], &wall.group) {
+                    self.routes_bw[a * nw + w] = r as u32;
+                }
+            }
+        }
+        self.routes_dirty = false;
+    }
+
+    pub(super) fn pair_info(&self, i: usize, j: usize) -> PairInfo {
+        PairInfo {
+            r1: self.balls.radius[i],
+            r2: self.balls.radius[j],
+            m1: self.balls.mass[i],
+            m2: self.balls.mass[j],
+            wall: false,
+        }
+    }
+
+    fn wall_pair_info(&self, i: usize) -> PairInfo {
+        PairInfo {
+            r1: self.balls.radius[i],
+            r2: f64::INFINITY,
+            m1: self.balls.mass[i],
+            m2: f64::INFINITY,
+            wall: true,
+        }
+    }
+}
+
+type NewList<L> = Vec<((u32, u32), u32, <L as ContactLaw>::State)>;
+
+/// Contacts about to be added, one list per model.
+#[derive(Default)]
+pub(super) struct NewContacts {
+    lin: NewList<crate::model::Linear>,
+    hill: NewList<Hill>,
+    pb: NewList<LinearPbond>,
+}
+
+impl NewContacts {
+    fn push(&mut self, props: &ModelProps, key: (u32, u32), row: u32, pair: &PairInfo) {
+        match props {
+            ModelProps::Linear(p) => {
+                self.lin
+                    .push((key, row, crate::model::Linear::new_state(p, pair)))
+            }
+            ModelProps::Hill(p) => self.hill.push((key, row, Hill::new_state(p, pair))),
+            ModelProps::LinearPbond(p) => self.pb.push((key, row, LinearPbond::new_state(p, pair))),
+        }
+    }
+    pub(super) fn len(&self) -> usize {
+        self.lin.len() + self.hill.len() + self.pb.len()
+    }
+    /// Merges the lists into the ball-ball (`bb`) or ball-wall arrays.
+    pub(super) fn merge_into(self, c: &mut Contacts, bb: bool) {
+        if bb {
+            c.linear_bb.merge(self.lin, true);
+            c.hill_bb.merge(self.hill, true);
+            c.pbond_bb.merge(self.pb, true);
+        } else {
+            c.linear_bw.merge(self.lin, false);
+            c.hill_bw.merge(self.hill, false);
+            c.pbond_bw.merge(self.pb, false);
+        }
+    }
+}
+
+impl Model {
+    /// New contacts for ball pairs (i, j), routed by the assignment table (no row: no contact).
+    pub(super) fn route_ball_pairs(&self, pairs: impl Iterator<Item = (u32, u32)>) -> NewContacts {
+        let ng = self.groups.len();
+        let mut new = NewContacts::default();
+        for (i, j) in pairs {
+            let (iu, ju) = (i as usize, j as usize);
+            let r =
+                self.routes_bb[self.balls.group[iu] as usize * ng + self.balls.group[ju] as usize];
+            if r != NO_ROUTE {
+                new.push(
+                    &self.table.rows[r as usize].props,
+                    (i, j),
+                    r,
+                    &self.pair_info(iu, ju),
+                );
+            }
+        }
+        new
+    }
+
+    /// New contacts for (ball, wall) pairs, routed by the assignment table.
+    pub(super) fn route_wall_pairs(&self, pairs: impl Iterator<Item = (u32, u32)>) -> NewContacts {
+        let nw = self.walls.len();
+        let mut new = NewContacts::default();
+        for (i, w) in pairs {
+            let iu = i as usize;
+            let r = self.routes_bw[self.balls.group[iu] as usize * nw + w as usize];
+            if r != NO_ROUTE {
+                new.push(
+                    &self.table.rows[r as usize].props,
+                    (i, w),
+                    r,
+                    &self.wall_pair_info(iu),
+                );
+            }
+        }
+        new
+    }
+}
