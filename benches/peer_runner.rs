@@ -40,7 +40,7 @@
 //! steps (memo Eq. 15-18), LIGGGHTS caps spring + dashpot at μ |F_n|.
 #![allow(missing_docs)]
 
-use dem_core::model::{HillProps, ModelProps};
+use dem_core::contact_model::{HillProps, ModelProps};
 use dem_core::{BallSpec, Model, SimParams, TimeStep};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -501,7 +501,7 @@ after_timed={} | heap by capacity: ball columns {} B, hill contact arrays {} B (
         rss_now_and_peak(),
         model_bytes(&m).0,
         model_bytes(&m).1,
-        std::mem::size_of::<dem_core::model::HillState>(),
+        std::mem::size_of::<dem_core::contact_model::HillState>(),
         m.contacts().hill_bb.len(),
         m.contacts().hill_bw.len(),
     );

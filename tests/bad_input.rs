@@ -2,7 +2,7 @@
 //! nothing already written (issue: negative radius, Poisson's ratio ≥ 0.5, damping factor
 //! outside [0, 1], unknown TOML key, NaN position, time step above the stable limit).
 
-use dem_core::model::{HillProps, ModelProps};
+use dem_core::contact_model::{HillProps, ModelProps};
 use dem_core::scenario::{Scenario, run_stages};
 use dem_core::{BallSpec, Error, Model, SimParams, TimeStep};
 

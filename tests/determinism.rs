@@ -6,8 +6,8 @@
 //! fixed order through a CSR list; every global sum uses fixed chunks; min/max reductions are
 //! exact. So the thread count never changes an operation's operands or order.
 
+use dem_core::contact_model::{HillProps, ModelProps};
 use dem_core::generate::RandomCloud;
-use dem_core::model::{HillProps, ModelProps};
 use dem_core::{Model, SimParams};
 
 fn packing() -> Model {

@@ -3,9 +3,9 @@
 //! force, peak overlap and contact duration match the closed-form Hertz solution within 1 %;
 //! measured porosity of a regular packing matches its exact value").
 
+use dem_core::contact_model::{HillProps, LinearProps, ModelProps};
 use dem_core::generate::{RandomCloud, cubic_lattice};
 use dem_core::measure::sphere_intersection_volume;
-use dem_core::model::{HillProps, LinearProps, ModelProps};
 use dem_core::{BallSpec, Model, SimParams, TimeStep};
 use pavegrid_suite::rel;
 
@@ -330,7 +330,7 @@ fn linear_ball_on_a_wall_rests_at_mg_over_kn() {
 #[test]
 fn parallel_bond_stiffness_energy_and_strength() {
     use dem_core::Fixity;
-    use dem_core::model::LinearPbondProps;
+    use dem_core::contact_model::LinearPbondProps;
     let (r, e_bar, kratio) = (2e-3, 1e9, 2.0);
     let make = |strength: Option<f64>| {
         let mut m = Model::new(SimParams {

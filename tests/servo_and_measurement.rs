@@ -1,7 +1,7 @@
 //! Servo walls, density scaling, the measured stress tensor and the energy balance.
 
+use dem_core::contact_model::{HillProps, LinearProps, ModelProps};
 use dem_core::generate::RandomCloud;
-use dem_core::model::{HillProps, LinearProps, ModelProps};
 use dem_core::{BallSpec, Fixity, Model, Servo, SimParams, TimeStep};
 use pavegrid_suite::rel;
 

@@ -2,7 +2,7 @@
 //!
 //! The root package `pavegrid-suite` exists only to own these two folders; it is never published.
 
-use dem_core::report::Check;
+use dem_core::validation::Check;
 
 /// Relative difference |a/b − 1|.
 pub fn rel(a: f64, b: f64) -> f64 {

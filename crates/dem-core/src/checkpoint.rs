@@ -19,12 +19,12 @@
 
 use crate::body::Fixity;
 use crate::contact::{ContactArray, ContactOut};
+use crate::contact_model::ContactLaw;
 use crate::error::{Error, Result};
 use crate::for_each_contact_array;
 use crate::for_each_contact_array_ref;
 use crate::math::Vec3;
-use crate::model::ContactLaw;
-use crate::world::Model;
+use crate::model::Model;
 use hdf5::types::VarLenUnicode;
 use std::path::Path;
 

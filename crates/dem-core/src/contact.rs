@@ -6,8 +6,8 @@
 //! bitwise identical for any thread count (no atomics, no locks).
 
 use crate::body::BallStore;
+use crate::contact_model::{ContactLaw, Hill, Kinematics, LawOut, Linear, LinearPbond};
 use crate::math::{Vec3, cross3, dot3};
-use crate::model::{ContactLaw, Hill, Kinematics, LawOut, Linear, LinearPbond};
 use crate::wall::Wall;
 use rayon::prelude::*;
 
@@ -151,42 +151,42 @@ macro_rules! for_each_contact_array {
     ($contacts:expr, |$arr:ident, $bb:ident, $law:ident| $body:block) => {{
         {
             #[allow(dead_code)]
-            type $law = $crate::model::Linear;
+            type $law = $crate::contact_model::Linear;
             let $bb = true;
             let $arr = &mut $contacts.linear_bb;
             $body
         }
         {
             #[allow(dead_code)]
-            type $law = $crate::model::Hill;
+            type $law = $crate::contact_model::Hill;
             let $bb = true;
             let $arr = &mut $contacts.hill_bb;
             $body
         }
         {
             #[allow(dead_code)]
-            type $law = $crate::model::LinearPbond;
+            type $law = $crate::contact_model::LinearPbond;
             let $bb = true;
             let $arr = &mut $contacts.pbond_bb;
             $body
         }
         {
             #[allow(dead_code)]
-            type $law = $crate::model::Linear;
+            type $law = $crate::contact_model::Linear;
             let $bb = false;
             let $arr = &mut $contacts.linear_bw;
             $body
         }
         {
             #[allow(dead_code)]
-            type $law = $crate::model::Hill;
+            type $law = $crate::contact_model::Hill;
             let $bb = false;
             let $arr = &mut $contacts.hill_bw;
             $body
         }
         {
             #[allow(dead_code)]
-            type $law = $crate::model::LinearPbond;
+            type $law = $crate::contact_model::LinearPbond;
             let $bb = false;
             let $arr = &mut $contacts.pbond_bw;
             $body
@@ -201,42 +201,42 @@ macro_rules! for_each_contact_array_ref {
     ($contacts:expr, |$arr:ident, $bb:ident, $law:ident| $body:block) => {{
         {
             #[allow(dead_code)]
-            type $law = $crate::model::Linear;
+            type $law = $crate::contact_model::Linear;
             let $bb = true;
             let $arr = &$contacts.linear_bb;
             $body
         }
         {
             #[allow(dead_code)]
-            type $law = $crate::model::Hill;
+            type $law = $crate::contact_model::Hill;
             let $bb = true;
             let $arr = &$contacts.hill_bb;
             $body
         }
         {
             #[allow(dead_code)]
-            type $law = $crate::model::LinearPbond;
+            type $law = $crate::contact_model::LinearPbond;
             let $bb = true;
             let $arr = &$contacts.pbond_bb;
             $body
         }
         {
             #[allow(dead_code)]
-            type $law = $crate::model::Linear;
+            type $law = $crate::contact_model::Linear;
             let $bb = false;
             let $arr = &$contacts.linear_bw;
             $body
         }
         {
             #[allow(dead_code)]
-            type $law = $crate::model::Hill;
+            type $law = $crate::contact_model::Hill;
             let $bb = false;
             let $arr = &$contacts.hill_bw;
             $body
         }
         {
             #[allow(dead_code)]
-            type $law = $crate::model::LinearPbond;
+            type $law = $crate::contact_model::LinearPbond;
             let $bb = false;
             let $arr = &$contacts.pbond_bw;
             $body
@@ -473,7 +473,7 @@ pub(crate) trait OverlapCheck: ContactLaw + Sized {
 impl OverlapCheck for Linear {}
 impl OverlapCheck for LinearPbond {
     fn check_overlap(s: &Self::State) -> bool {
-        s.bond != crate::model::pbond::BondState::Bonded
+        s.bond != crate::contact_model::pbond::BondState::Bonded
     }
 }
 
@@ -709,7 +709,7 @@ pub(crate) fn stiffness_row_bb<L: ContactLaw>(
 /// of radii `r1`, `r2` (the four-lane version in `kernel` performs these operations in order).
 #[inline(always)]
 pub(crate) fn stiffness_row_from(
-    st: &crate::model::Stiffness,
+    st: &crate::contact_model::Stiffness,
     p1: &Vec3,
     p2: &Vec3,
     r1: f64,
@@ -740,7 +740,7 @@ pub(crate) fn stiffness_row_bw<L: ContactLaw>(
 }
 
 #[inline(always)]
-fn stiff_row(st: &crate::model::Stiffness, n: &Vec3, l1: f64, l2: f64) -> StiffRow {
+fn stiff_row(st: &crate::contact_model::Stiffness, n: &Vec3, l1: f64, l2: f64) -> StiffRow {
     let n2 = n.component_mul(n);
     let one = Vec3::repeat(1.0);
     let perp = one - n2;

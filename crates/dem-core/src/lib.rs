@@ -11,7 +11,7 @@
 //! rayon, and gives bitwise-identical results for any thread count.
 //!
 //! ```
-//! use dem_core::{Model, SimParams, BallSpec, Fixity, model::{ModelProps, LinearProps}};
+//! use dem_core::{Model, SimParams, BallSpec, Fixity, contact_model::{ModelProps, LinearProps}};
 //! // Two granite grains (hill memo §2.1) with the linear model: E* = 29 GPa, κ* = 1.
 //! let mut m = Model::new(SimParams { time_step: dem_core::TimeStep::Fixed(1e-6), ..Default::default() }).unwrap();
 //! let bottom = m.add_ball(&BallSpec::new([0.0, 0.0, 0.0], 7.5e-3, 2650.0)).unwrap();
@@ -30,33 +30,32 @@
 pub mod body;
 pub mod checkpoint;
 pub mod contact;
+pub mod contact_model;
 mod detect;
 pub mod energy;
 pub mod error;
 pub mod generate;
 pub mod history;
-mod kernel;
 pub mod math;
 pub mod measure;
-pub mod model;
+mod model;
 pub mod params;
-pub mod report;
 pub mod rng;
 pub mod scenario;
 pub mod servo;
+pub mod validation;
 pub mod vtk;
 pub mod wall;
-mod world;
 
 pub use body::{BallSpec, BallStore, Fixity};
+pub use contact_model::{Assignment, AssignmentTable, ModelProps};
 pub use error::{Error, Instability, Result};
 pub use history::{History, HistoryItem};
 pub use measure::{ContactView, Energies, EnergyReport, Measurement};
-pub use model::{Assignment, AssignmentTable, ModelProps};
+pub use model::{Model, Progress};
 pub use params::{SimParams, TimeStep};
 pub use servo::Servo;
 pub use wall::{AreaRule, Wall, WallShape};
-pub use world::{Model, Progress};
 
 /// Writes `bytes` to `path` atomically: a temporary file beside it, then a rename, so a failed
 /// write never leaves a truncated file and never destroys the previous one.

@@ -26,7 +26,7 @@ pub fn arr(v: &Vec3) -> [f64; 3] {
 }
 
 /// a · b, summed as (a_x b_x + a_y b_y) + a_z b_z. Spelled out (not nalgebra's `dot`) so that the
-/// hill kernel's four-lane path (`kernel.rs`) performs the very same operations and gives
+/// hill kernel's four-lane path (`contact_model/hill_kernel.rs`) performs the very same operations and gives
 /// the very same bits.
 #[inline(always)]
 pub fn dot3(a: &Vec3, b: &Vec3) -> f64 {

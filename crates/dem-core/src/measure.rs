@@ -2,12 +2,12 @@
 //! and the unbalanced-force ratio.
 
 use crate::contact::sort_key;
+use crate::contact_model::ContactLaw;
 pub use crate::energy::{Energies, EnergyReport};
 use crate::error::{Result, check_finite3, check_positive};
 use crate::for_each_contact_array_ref;
 use crate::math::{Mat3, Vec3, v3};
-use crate::model::ContactLaw;
-use crate::world::{Model, det_sum};
+use crate::model::{Model, det_sum};
 use serde::{Deserialize, Serialize};
 
 /// What a measurement sphere reports.

@@ -39,14 +39,14 @@
 //! ```
 
 use crate::body::{BallSpec, Fixity};
+use crate::contact_model::Assignment;
 use crate::error::{Error, Result};
 use crate::generate::RandomCloud;
 use crate::history::HistoryItem;
-use crate::model::Assignment;
+use crate::model::{Model, Progress};
 use crate::params::SimParams;
 use crate::servo::Servo;
 use crate::wall::Wall;
-use crate::world::{Model, Progress};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

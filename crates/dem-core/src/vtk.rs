@@ -1,10 +1,10 @@
 //! VTK XML PolyData (`.vtp`) snapshots for ParaView: balls as points (with radius, id, group,
 //! velocity, spin, force) and contacts as lines between ball centres (with force data).
 
+use crate::contact_model::ContactLaw;
 use crate::error::Result;
 use crate::for_each_contact_array_ref;
-use crate::model::ContactLaw;
-use crate::world::Model;
+use crate::model::Model;
 use std::fmt::Write as _;
 use std::path::Path;
 

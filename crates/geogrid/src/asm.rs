@@ -31,7 +31,7 @@
 //!   the free balls / mean contact force) at most [`AsmOptions::equilibrium_ratio`], PFC's
 //!   `model solve ratio` criterion.
 
-use dem_core::report::Check;
+use dem_core::validation::Check;
 use dem_core::{Fixity, Model};
 use serde::{Deserialize, Serialize};
 

@@ -5,7 +5,7 @@
 
 use std::ops::Range;
 
-use dem_core::model::{LinearPbondProps, LinearProps, ModelProps};
+use dem_core::contact_model::{LinearPbondProps, LinearProps, ModelProps};
 use dem_core::{BallSpec, Fixity, Model};
 use serde::{Deserialize, Serialize};
 

@@ -48,7 +48,7 @@
 //! rest). The runs are quasi-static: a clamp speed of 0.01 m/s instead of 0.05 m/s changes
 //! F(1 %) by less than 0.1 %, and the two clamps' forces agree within 0.1 %.
 
-use dem_core::report::Check;
+use dem_core::validation::Check;
 use dem_core::{Fixity, Model};
 use serde::{Deserialize, Serialize};
 

@@ -10,7 +10,7 @@
 
 use std::collections::HashSet;
 
-use dem_core::model::{ContactLaw, LinearProps, ModelProps};
+use dem_core::contact_model::{ContactLaw, LinearProps, ModelProps};
 use dem_core::{BallSpec, Fixity, Model, SimParams, Wall};
 use geogrid::{BallKind, Error, GridHandle, GridSetGeometry, GridSetSpec, InsertOptions};
 
@@ -33,9 +33,9 @@ fn contacts_per_pair(model: &Model) -> std::collections::HashMap<(u64, u64), Vec
             map.entry((a.min(b), a.max(b))).or_default().push(name);
         }
     };
-    add(&c.linear_bb.keys, dem_core::model::Linear::NAME);
-    add(&c.hill_bb.keys, dem_core::model::Hill::NAME);
-    add(&c.pbond_bb.keys, dem_core::model::LinearPbond::NAME);
+    add(&c.linear_bb.keys, dem_core::contact_model::Linear::NAME);
+    add(&c.hill_bb.keys, dem_core::contact_model::Hill::NAME);
+    add(&c.pbond_bb.keys, dem_core::contact_model::LinearPbond::NAME);
     map
 }
 

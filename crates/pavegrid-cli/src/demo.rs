@@ -1,7 +1,7 @@
 //! `pavegrid demo`: the report's DEM test problems against their published values.
 
 use dem_core::checkpoint::{Table, write_results};
-use dem_core::report::{self, Check};
+use dem_core::validation::{self, Check};
 use dem_core::{Model, Result};
 use std::path::Path;
 
@@ -20,18 +20,21 @@ pub(crate) fn demo(out: &Path) -> Result<i32> {
         checks.extend(c?);
         Ok(())
     };
-    step("two grains, linear model", &mut report::linear_two_grains)?;
-    step("two grains, hill model", &mut report::hill_two_grains)?;
-    step("two grains, hill dashpots", &mut report::hill_dashpots)?;
+    step(
+        "two grains, linear model",
+        &mut validation::linear_two_grains,
+    )?;
+    step("two grains, hill model", &mut validation::hill_two_grains)?;
+    step("two grains, hill dashpots", &mut validation::hill_dashpots)?;
     let mut moisture_model: Option<Model> = None;
     step("two grains, hill moisture", &mut || {
-        let (c, m) = report::hill_moisture()?;
+        let (c, m) = validation::hill_moisture()?;
         moisture_model = Some(m);
         Ok(c)
     })?;
     let mut assembly: Option<Model> = None;
     step("27-grain assembly under gravity", &mut || {
-        let (c, m) = report::assembly_27()?;
+        let (c, m) = validation::assembly_27()?;
         assembly = Some(m);
         Ok(c)
     })?;

@@ -17,7 +17,7 @@ use crate::progress::Delayed;
 use crate::svg::{Plot, Series, Style};
 use clap::{Args, Subcommand, ValueEnum};
 use dem_core::checkpoint::{Table, write_results};
-use dem_core::report::Check;
+use dem_core::validation::Check;
 use geogrid::asm::{self, AsmPoint, AsmResult};
 use geogrid::srt::{self, SrtClamp, SrtGauge, SrtPoint, SrtResult};
 use geogrid::{BallKind, BondKind, GridConfig, GridSetGeometry, GridSetSpec};

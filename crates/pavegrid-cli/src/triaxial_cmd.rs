@@ -21,7 +21,7 @@ use crate::geogrid_cmd::{checks_json, program};
 use crate::progress::Delayed;
 use crate::svg::{Plot, Series, Style};
 use clap::Args;
-use dem_core::report::Check;
+use dem_core::validation::Check;
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;

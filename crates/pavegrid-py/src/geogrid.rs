@@ -10,7 +10,7 @@ use crate::watch::watched;
 use ::geogrid::asm::{self, AsmOptions, AsmProgress, AsmResult};
 use ::geogrid::srt::{self, SrtOptions, SrtProgress, SrtResult};
 use ::geogrid::{GridConfig, GridSetSpec};
-use dem_core::report::Check;
+use dem_core::validation::Check;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};

@@ -7,8 +7,8 @@ use crate::convert::{
 };
 use crate::error::{IntoPy, core, guard, internal_error, invalid};
 use crate::watch::watched;
+use dem_core::contact_model::LinearPbondProps;
 use dem_core::math::arr;
-use dem_core::model::LinearPbondProps;
 use dem_core::{BallSpec, Fixity, Model, ModelProps, Progress, Servo, SimParams, Wall};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;

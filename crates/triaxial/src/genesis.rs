@@ -15,7 +15,7 @@
 //! Steps 3-5 stop with [`Error::NotConverged`] after n_lim cycles, the model kept in
 //! [`Error`]-free form by [`genesis_observed`]'s caller (the error says what was reached).
 
-use dem_core::model::{HillProps, LinearProps, ModelProps};
+use dem_core::contact_model::{HillProps, LinearProps, ModelProps};
 use dem_core::rng::Rng;
 use dem_core::{BallSpec, Model, Servo, SimParams, TimeStep};
 use geogrid::{GridHandle, InsertOptions};

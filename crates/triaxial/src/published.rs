@@ -9,7 +9,7 @@
 //! (hill memo line 3111); C5Q 0.284 / C5Q_SS20 0.290 ± 0.01 and M_r ≈ 332 MPa dry, ≈ 386 MPa
 //! moist ± 15 % (memo lines 2519-2523).
 
-use dem_core::report::Check;
+use dem_core::validation::Check;
 
 use crate::genesis::GenesisReport;
 use crate::spec::SpecimenSpec;

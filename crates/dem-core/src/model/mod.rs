@@ -1,301 +1,504 @@
-//! Contact models: the trait every model implements, the contact kinematics handed to it, and the
-//! contact-model assignment table (PFC's CMAT).
+//! The model: balls, walls, contacts, the assignment table, servos, and the cycle — in rooms:
 //!
-//! Each model is a type implementing [`ContactLaw`]; contacts of one model live in their own
-//! arrays ([`crate::contact::ContactArray`]), so the force law runs in a monomorphic loop with no
-//! virtual call per contact. Adding a model means one file here plus one line in
-//! [`crate::for_each_contact_array!`] and one variant in [`ModelProps`].
+//! - this file: the model's state ([`Model`]), construction, parameters and threads, groups and
+//!   ids, and editing balls;
+//! - [`walls`](self::walls): walls, vessels and servos;
+//! - [`routes`](self::routes): the assignment table, its routes, and the routing of new contacts;
+//! - [`lifecycle`](self::lifecycle): contact detection's rebuild, the locality reorder, contacts
+//!   within a gap, preparation;
+//! - [`bonds`](self::bonds): moisture, parallel bonds, per-contact properties;
+//! - [`cycle`](self::cycle): the cycle and its stages (law of motion, force pass, gather, servos);
+//! - [`timestep`](self::timestep): the automatic time-step estimate;
+//! - [`history`](self::history): recording histories.
+//!
+//! One cycle (PFC order): law of motion for every ball (central differences with local damping),
+//! walls move, contacts are rebuilt if any ball moved more than half the skin, the force pass runs
+//! over every contact array in parallel, forces are gathered per ball in a fixed order, wall
+//! forces and servos update, the time step is re-estimated.
 
-pub mod hill;
-pub mod linear;
-pub mod pbond;
+use crate::body::{BallSpec, BallStore, Fixity};
+use crate::contact::{
+    self, BALL_CHUNK, CHUNK, ContactArray, ContactOut, Contacts, Csr, StiffRow, WallAcc, sort_key,
+};
+use crate::contact_model::{
+    AssignmentTable, ContactLaw, Hill, LinearPbond, LinearPbondProps, ModelProps, PairInfo,
+};
+use crate::detect;
+use crate::energy::Energies;
+use crate::error::{Error, Instability, Result};
+use crate::for_each_contact_array;
+use crate::for_each_contact_array_ref;
+use crate::math::{Vec3, v3};
+use crate::params::{SimParams, TimeStep};
+use crate::rng::Rng;
+use crate::servo::Servo;
+use crate::wall::{AreaRule, Wall, WallShape};
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::sync::Arc;
 
-use crate::error::{Error, Result};
-use crate::math::Vec3;
-use serde::{Deserialize, Serialize};
+mod bonds;
+mod cycle;
+mod history;
+mod lifecycle;
+mod routes;
+#[cfg(test)]
+mod tests;
+mod timestep;
+mod walls;
 
-pub use hill::{Hill, HillProps, HillState, Moisture};
-pub use linear::{Linear, LinearProps, LinearState};
-pub use pbond::{LinearPbond, LinearPbondProps, LinearPbondState};
+pub(crate) use cycle::det_sum;
 
-/// What a model needs to know about the two ends when a contact is created.
+/// Progress of a running `cycle` call, handed to observers.
 #[derive(Debug, Clone, Copy)]
-pub struct PairInfo {
-    /// Radius of end 1 (m).
-    pub r1: f64,
-    /// Radius of end 2 (m); infinite for a wall.
-    pub r2: f64,
-    /// Mass of end 1 (kg).
-    pub m1: f64,
-    /// Mass of end 2 (kg); infinite for a wall.
-    pub m2: f64,
-    /// True when end 2 is a wall.
-    pub wall: bool,
+pub struct Progress {
+    /// Cycles done in this call.
+    pub done: u64,
+    /// Cycles asked for in this call.
+    pub total: u64,
+    /// The model's cycle counter.
+    pub cycle: u64,
+    /// Simulated time (s).
+    pub time: f64,
 }
 
-impl PairInfo {
-    /// R_o = min(R1, R2), the smaller radius.
-    pub fn r_min(&self) -> f64 {
-        self.r1.min(self.r2)
-    }
-    /// The effective (reduced) mass m_e = (1/m1 + 1/m2)⁻¹ (= m1 against a wall).
-    pub fn m_eff(&self) -> f64 {
-        if self.wall {
-            self.m1
-        } else {
-            1.0 / (1.0 / self.m1 + 1.0 / self.m2)
-        }
-    }
-    /// The effective radius R_e = (1/R1 + 1/R2)⁻¹ (= R1 against a wall).
-    pub fn r_eff(&self) -> f64 {
-        if self.wall {
-            self.r1
-        } else {
-            1.0 / (1.0 / self.r1 + 1.0 / self.r2)
-        }
-    }
-    /// The deformability length L = R1 + R2 (= R1 against a wall).
-    pub fn length(&self) -> f64 {
-        if self.wall {
-            self.r1
-        } else {
-            self.r1 + self.r2
-        }
-    }
+/// Contact-detection bookkeeping.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct DetectState {
+    /// Positions at the last rebuild.
+    pub pos_at_build: Vec<Vec3>,
+    /// Upper bound of the wall surface motion since the last rebuild (m).
+    pub wall_moved: f64,
+    /// Number of rebuilds so far.
+    pub rebuilds: u64,
+    /// The skin in use (m); 0 until fixed at the first rebuild.
+    pub skin: f64,
 }
 
-/// The kinematic state of a contact in this cycle (hill memo §1.3, Eq. 3-6).
-#[derive(Debug, Clone, Copy)]
-pub struct Kinematics {
-    /// Contact-plane normal n̂_c, unit, from end 1 towards end 2.
-    pub n: Vec3,
-    /// Contact gap g_c (m), > 0 is open.
-    pub gap: f64,
-    /// Relative translational velocity at the contact point, δ̇ = ẋ_c⁽²⁾ − ẋ_c⁽¹⁾ (m/s).
-    pub vel: Vec3,
-    /// Relative rotational velocity θ̇ = ω⁽²⁾ − ω⁽¹⁾ (rad/s).
-    pub spin: Vec3,
-    /// Time step Δt (s).
-    pub dt: f64,
-}
-
-/// What a force law returns: the contact force and moment acting on end 2 (end 1 receives the
-/// opposite), and this step's dissipated energies when energy tracking is on.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct LawOut {
-    /// Contact force F_c on end 2 (N).
-    pub force: Vec3,
-    /// Contact moment M_c on end 2 (N·m).
-    pub moment: Vec3,
-    /// Energy dissipated by friction slip in this step (J).
-    pub slip: f64,
-    /// Energy dissipated by dashpots in this step (J).
-    pub dashpot: f64,
-}
-
-/// Translational and rotational stiffnesses of a contact for the time-step estimate.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Stiffness {
-    /// Normal translational stiffness (N/m).
-    pub kn: f64,
-    /// Shear translational stiffness (N/m).
-    pub ks: f64,
-    /// Twisting rotational stiffness (N·m/rad).
-    pub kt: f64,
-    /// Bending rotational stiffness (N·m/rad).
-    pub kb: f64,
-}
-
-/// F(ξ) = √(1+ξ²) − ξ of Eq. 20: the stiffness increase that accounts for dashpots.
-pub(crate) fn dashpot_factor(xi: f64) -> f64 {
-    (1.0 + xi * xi).sqrt() - xi
-}
-
-/// A contact model (force-displacement law) with its properties and per-contact state.
+/// A discrete-element model.
 ///
-/// The hot path is [`ContactLaw::force`]: it must not allocate, lock or fail.
-pub trait ContactLaw: Send + Sync + 'static {
-    /// Name in configs, checkpoints and messages (`"linear"`, `"hill"`, `"linear_pbond"`).
-    const NAME: &'static str;
-    /// Assignment-table properties (serde).
-    type Props: Clone + std::fmt::Debug + PartialEq + Send + Sync;
-    /// Per-contact parameters and history.
-    type State: Copy + Clone + std::fmt::Debug + Send + Sync;
-    /// Names of the `f64` slots of a packed state (checkpoint column names).
-    const STATE_FIELDS: &'static [&'static str];
-
-    /// Validates properties; `at` names the table entry in messages.
-    fn validate(props: &Self::Props, at: &str) -> Result<()>;
-    /// The state of a new contact.
-    fn new_state(props: &Self::Props, pair: &PairInfo) -> Self::State;
-    /// Updates the contact force, returning force and moment on end 2.
-    fn force<const ENERGY: bool>(s: &mut Self::State, k: &Kinematics) -> LawOut;
-    /// The fast path of the force pass: when the contact carries no force at gap `gap` (open, no
-    /// bridge, no bond), updates the state for it and returns true; the kernel then writes a zero
-    /// output without computing the relative motion. The default never takes the fast path.
-    #[inline(always)]
-    fn open_update(_s: &mut Self::State, _gap: f64) -> bool {
-        false
-    }
-    /// True when the contact must be kept even if the pair is beyond the detection distance
-    /// (a wet liquid bridge, an intact bond).
-    fn persistent(s: &Self::State) -> bool;
-    /// True when the contact carries force (the model's activity criterion).
-    fn active(s: &Self::State) -> bool;
-    /// Stiffnesses for the time-step estimate, from the state of the last force update.
-    fn stiffness(s: &Self::State) -> Stiffness;
-    /// Elastic strain energy stored in the contact (J).
-    fn strain_energy(s: &Self::State) -> f64;
-    /// Sets a modifiable property of an existing contact by name.
-    fn set_property(s: &mut Self::State, name: &str, value: f64) -> Result<()>;
-    /// Reads a property or state variable of a contact by name.
-    fn property(s: &Self::State, name: &str) -> Option<f64>;
-    /// A quantity derived from the state and the contact force on end 2 (`force`) with normal
-    /// `n` (e.g. the hill model's surface normal force, which it does not store); `None`: ask
-    /// [`ContactLaw::property`].
-    fn derived(_s: &Self::State, _name: &str, _force: &Vec3, _n: &Vec3) -> Option<f64> {
-        None
-    }
-    /// Packs the state into `STATE_FIELDS.len()` numbers (exactly: restarts are bitwise).
-    fn pack(s: &Self::State, out: &mut Vec<f64>);
-    /// Unpacks a state written by [`ContactLaw::pack`].
-    fn unpack(v: &[f64]) -> Self::State;
+/// Balls have stable ids: 1, 2, 3, … in the order they are added, never reused after a
+/// deletion. Their dense order (the order of the columns of [`Model::balls`], of checkpoints
+/// and of VTK files) changes when balls are deleted or reordered for locality.
+#[derive(Clone)]
+pub struct Model {
+    pub(crate) params: SimParams,
+    pub(crate) balls: BallStore,
+    pub(crate) walls: Vec<Wall>,
+    pub(crate) groups: Vec<String>,
+    pub(crate) table: AssignmentTable,
+    pub(crate) contacts: Contacts,
+    pub(crate) servos: Vec<Servo>,
+    /// Local-damping factors that override `SimParams::local_damping` for some groups.
+    pub(crate) group_damping: Vec<(String, f64)>,
+    pub(crate) detect: DetectState,
+    pub(crate) cycle: u64,
+    pub(crate) time: f64,
+    /// The step the next cycle will use (s).
+    pub(crate) dt: f64,
+    /// The step the last cycle used (s); 0 before the first cycle. Velocities live at half
+    /// steps, so when the step changes the velocity update spans ½(Δt_prev + Δt).
+    pub(crate) prev_dt: f64,
+    pub(crate) energy: Energies,
+    pub(crate) next_id: u64,
+    pub(crate) ke_checked: f64,
+    pub(crate) rng: Rng,
+    pub(crate) history: crate::history::History,
+    pub(crate) needs_rebuild: bool,
+    pub(crate) needs_prime: bool,
+    pub(crate) check_dt: bool,
+    /// The time step must be (re)estimated before the next cycle (new parameters, new balls).
+    pub(crate) needs_dt_init: bool,
+    // Derived (rebuilt on demand, not checkpointed).
+    pub(crate) id_index: HashMap<u64, u32>,
+    pub(crate) routes_bb: Vec<u32>,
+    pub(crate) routes_bw: Vec<u32>,
+    pub(crate) routes_dirty: bool,
+    pub(crate) csr: Csr,
+    pub(crate) out: Vec<ContactOut>,
+    pub(crate) work: Vec<[f64; 2]>,
+    /// What the balls did to each wall in the last force pass.
+    pub(crate) wall_loads: Vec<WallAcc>,
+    pub(crate) pool: Option<Arc<rayon::ThreadPool>>,
+    pub(crate) dt_limit: (f64, u64),
+    /// Scratch: each contact's stiffness row for the time-step estimate (global contact order).
+    pub(crate) stiff_rows: Vec<StiffRow>,
 }
 
-/// The properties of one assignment-table entry, tagged by model name.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ModelProps {
-    /// The linear model.
-    Linear(LinearProps),
-    /// The hill model.
-    Hill(HillProps),
-    /// The linear parallel-bond model.
-    LinearPbond(LinearPbondProps),
+const NO_ROUTE: u32 = u32::MAX;
+
+/// Relative tolerance of "within a gap" tests (make_wet, bonding): balls placed touching have a
+/// computed gap of a few ulps either way.
+const TOUCH: f64 = 1e-9;
+
+fn touch_tol(r1: f64, r2: f64) -> f64 {
+    TOUCH * (r1 + r2)
 }
 
-impl ModelProps {
-    /// The model name.
-    pub fn name(&self) -> &'static str {
-        match self {
-            ModelProps::Linear(_) => Linear::NAME,
-            ModelProps::Hill(_) => Hill::NAME,
-            ModelProps::LinearPbond(_) => LinearPbond::NAME,
-        }
-    }
-    /// Validates the properties.
-    pub fn validate(&self, at: &str) -> Result<()> {
-        match self {
-            ModelProps::Linear(p) => Linear::validate(p, at),
-            ModelProps::Hill(p) => Hill::validate(p, at),
-            ModelProps::LinearPbond(p) => LinearPbond::validate(p, at),
-        }
-    }
-}
-
-/// One row of the contact-model assignment table: contacts between balls of group `between[0]`
-/// and balls (or walls) of group `between[1]` get model `props`. `"*"` matches any group.
-///
-/// In TOML the model name and its properties sit beside `between`:
-/// `{ between = ["grain", "grain"], model = "hill", young_modulus = 29e9, poisson_ratio = 0.15 }`;
-/// unknown keys are errors.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "AssignmentRaw", into = "AssignmentRaw")]
-pub struct Assignment {
-    /// The two groups.
-    pub between: [String; 2],
-    /// The model and its properties.
-    pub props: ModelProps,
-}
-
-#[derive(Serialize, Deserialize)]
-struct AssignmentRaw {
-    between: [String; 2],
-    #[serde(flatten)]
-    rest: serde_json::Map<String, serde_json::Value>,
-}
-
-impl TryFrom<AssignmentRaw> for Assignment {
-    type Error = String;
-    fn try_from(r: AssignmentRaw) -> std::result::Result<Self, String> {
-        let props: ModelProps = serde_json::from_value(serde_json::Value::Object(r.rest))
-            .map_err(|e| format!("contact model between {:?}: {e}", r.between))?;
-        Ok(Assignment {
-            between: r.between,
-            props,
+impl Model {
+    /// An empty model with the given parameters.
+    pub fn new(params: SimParams) -> Result<Self> {
+        params.validate()?;
+        let dt = match params.time_step {
+            TimeStep::Fixed(d) => d,
+            TimeStep::Auto(_) => params.max_time_step,
+        };
+        Ok(Model {
+            params,
+            balls: BallStore::default(),
+            walls: Vec::new(),
+            groups: Vec::new(),
+            table: AssignmentTable::default(),
+            contacts: Contacts::default(),
+            servos: Vec::new(),
+            group_damping: Vec::new(),
+            detect: DetectState::default(),
+            cycle: 0,
+            time: 0.0,
+            dt,
+            prev_dt: 0.0,
+            energy: Energies::default(),
+            next_id: 1,
+            ke_checked: 0.0,
+            rng: Rng::new(0),
+            history: crate::history::History::default(),
+            needs_rebuild: true,
+            needs_prime: true,
+            check_dt: true,
+            needs_dt_init: true,
+            id_index: HashMap::new(),
+            routes_bb: Vec::new(),
+            routes_bw: Vec::new(),
+            routes_dirty: true,
+            csr: Csr::default(),
+            out: Vec::new(),
+            work: Vec::new(),
+            wall_loads: Vec::new(),
+            stiff_rows: Vec::new(),
+            pool: None,
+            dt_limit: (f64::INFINITY, 0),
         })
     }
-}
 
-impl From<Assignment> for AssignmentRaw {
-    fn from(a: Assignment) -> Self {
-        let rest = match serde_json::to_value(&a.props) {
-            Ok(serde_json::Value::Object(m)) => m,
-            _ => serde_json::Map::new(),
-        };
-        AssignmentRaw {
-            between: a.between,
-            rest,
+    // ------------------------------------------------------------------ parameters, threads
+
+    /// The simulation parameters.
+    pub fn params(&self) -> &SimParams {
+        &self.params
+    }
+
+    /// Replaces the simulation parameters (validated). The skin, once fixed, stays.
+    pub fn set_params(&mut self, params: SimParams) -> Result<()> {
+        params.validate()?;
+        if let TimeStep::Fixed(d) = params.time_step {
+            self.dt = d;
         }
+        if let (Some(new), true) = (params.skin, self.detect.skin > 0.0) {
+            self.detect.skin = new;
+            self.needs_rebuild = true;
+        }
+        self.params = params;
+        self.check_dt = true;
+        self.needs_dt_init = true;
+        Ok(())
     }
-}
 
-impl Assignment {
-    fn matches_exactly(&self, a: &str, b: &str) -> bool {
-        let [ra, rb] = &self.between;
-        (ra == a && rb == b) || (ra == b && rb == a)
+    /// Runs the model's parallel passes on a pool of `n` threads (`None`: rayon's global pool).
+    /// Results do not depend on the choice.
+    pub fn set_threads(&mut self, n: Option<usize>) -> Result<()> {
+        self.pool = match n {
+            None => None,
+            Some(0) => return Err(Error::invalid("threads", 0, "must be >= 1")),
+            Some(n) => Some(Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map_err(|e| {
+                        Error::invalid(
+                            "threads",
+                            n,
+                            format!("could not start the thread pool: {e}"),
+                        )
+                    })?,
+            )),
+        };
+        Ok(())
     }
-}
 
-/// The contact-model assignment table: an ordered list of rows; the first exact (a, b) or (b, a)
-/// match wins, then rows with a `"*"`.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(transparent)]
-pub struct AssignmentTable {
-    /// The rows.
-    pub rows: Vec<Assignment>,
-}
+    /// The seedable generator used by the packing generators (checkpointed).
+    pub fn rng(&mut self) -> &mut Rng {
+        &mut self.rng
+    }
 
-impl AssignmentTable {
-    /// Adds or replaces the row for (a, b).
-    pub fn set(&mut self, a: &str, b: &str, props: ModelProps) -> Result<()> {
-        props.validate(&format!("contact_models[{a}, {b}]"))?;
-        if a.is_empty() || b.is_empty() {
+    /// Cycles done so far.
+    pub fn cycle_count(&self) -> u64 {
+        self.cycle
+    }
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// The time step the next cycle will use (s).
+    pub fn time_step(&self) -> f64 {
+        self.dt
+    }
+    /// Contact detections (rebuilds of the contact lists) so far.
+    pub fn rebuild_count(&self) -> u64 {
+        self.detect.rebuilds
+    }
+
+    // ------------------------------------------------------------------ groups and ids
+
+    /// The index of a group name, created if new.
+    pub(crate) fn group_index(&mut self, name: &str) -> Result<u16> {
+        if let Some(k) = self.groups.iter().position(|g| g == name) {
+            return Ok(k as u16);
+        }
+        if self.groups.len() >= u16::MAX as usize {
             return Err(Error::invalid(
-                "contact_models.a/b",
-                "\"\"",
-                "group names must be non-empty (or \"*\")",
+                "group",
+                name,
+                "too many groups (at most 65535)",
             ));
         }
-        let row = Assignment {
-            between: [a.into(), b.into()],
-            props,
-        };
-        if let Some(r) = self.rows.iter_mut().find(|r| r.matches_exactly(a, b)) {
-            *r = row;
-        } else {
-            self.rows.push(row);
+        self.groups.push(name.to_string());
+        self.routes_dirty = true;
+        Ok((self.groups.len() - 1) as u16)
+    }
+
+    /// The group names, indexed by the group numbers of [`Model::ball_groups`].
+    pub fn groups(&self) -> &[String] {
+        &self.groups
+    }
+
+    pub(crate) fn rebuild_id_index(&mut self) {
+        self.id_index = self
+            .balls
+            .id
+            .iter()
+            .enumerate()
+            .map(|(k, &id)| (id, k as u32))
+            .collect();
+    }
+
+    /// The dense index of a ball id.
+    pub fn index_of(&self, id: u64) -> Result<usize> {
+        self.id_index
+            .get(&id)
+            .map(|&k| k as usize)
+            .ok_or_else(|| Error::NotFound {
+                kind: "ball id",
+                name: id.to_string(),
+                hint: String::new(),
+            })
+    }
+
+    // ------------------------------------------------------------------ balls
+
+    /// Adds one ball; returns its id.
+    pub fn add_ball(&mut self, spec: &BallSpec) -> Result<u64> {
+        Ok(self.add_balls(std::slice::from_ref(spec))?[0])
+    }
+
+    /// Adds balls (validated all-or-nothing); returns their ids.
+    pub fn add_balls(&mut self, specs: &[BallSpec]) -> Result<Vec<u64>> {
+        for (k, s) in specs.iter().enumerate() {
+            s.validate(&format!("balls[{k}]"))?;
+        }
+        let mut ids = Vec::with_capacity(specs.len());
+        for s in specs {
+            let g = self.group_index(&s.group)?;
+            let id = self.next_id;
+            self.next_id += 1;
+            self.id_index.insert(id, self.balls.len() as u32);
+            self.balls.push(id, s, g);
+            self.detect.pos_at_build.push(v3(s.position));
+            ids.push(id);
+        }
+        self.needs_rebuild = true;
+        self.needs_prime = true;
+        self.check_dt = true;
+        self.needs_dt_init = true;
+        Ok(ids)
+    }
+
+    /// Deletes balls by id, with their contacts.
+    pub fn delete_balls(&mut self, ids: &[u64]) -> Result<()> {
+        let mut kill = vec![false; self.balls.len()];
+        for &id in ids {
+            kill[self.index_of(id)?] = true;
+        }
+        let mut map = vec![u32::MAX; self.balls.len()];
+        let mut perm = Vec::with_capacity(self.balls.len());
+        for (i, &k) in kill.iter().enumerate() {
+            if !k {
+                map[i] = perm.len() as u32;
+                perm.push(i as u32);
+            }
+        }
+        self.balls.permute(&perm);
+        self.detect.pos_at_build = perm
+            .iter()
+            .map(|&k| self.detect.pos_at_build[k as usize])
+            .collect();
+        for_each_contact_array!(self.contacts, |a, bb, L| {
+            let keep: Vec<bool> = a
+                .keys
+                .iter()
+                .map(|&(i, j)| !kill[i as usize] && (!bb || !kill[j as usize]))
+                .collect();
+            a.retain_index(|r| keep[r]);
+            for k in a.keys.iter_mut() {
+                k.0 = map[k.0 as usize];
+                if bb {
+                    k.1 = map[k.1 as usize];
+                }
+            }
+        });
+        self.rebuild_id_index();
+        self.after_contacts_changed();
+        self.needs_rebuild = true;
+        Ok(())
+    }
+
+    /// Ball ids in dense order.
+    pub fn ball_ids(&self) -> &[u64] {
+        &self.balls.id
+    }
+    /// Number of balls.
+    pub fn ball_count(&self) -> usize {
+        self.balls.len()
+    }
+    /// The ball store (read-only columns).
+    pub fn balls(&self) -> &BallStore {
+        &self.balls
+    }
+    /// Group numbers of the balls (indices into [`Model::groups`]).
+    pub fn ball_groups(&self) -> &[u16] {
+        &self.balls.group
+    }
+
+    /// Ids of the balls in group `name`.
+    pub fn group_ids(&self, name: &str) -> Result<Vec<u64>> {
+        let g = self
+            .groups
+            .iter()
+            .position(|x| x == name)
+            .ok_or_else(|| Error::NotFound {
+                kind: "group",
+                name: name.into(),
+                hint: format!(" (known: {})", self.groups.join(", ")),
+            })? as u16;
+        Ok(self
+            .balls
+            .group
+            .iter()
+            .zip(&self.balls.id)
+            .filter(|(gg, _)| **gg == g)
+            .map(|(_, &id)| id)
+            .collect())
+    }
+
+    /// Sets the fixity of a ball. A fixed component sets no time-step limit, so the step is
+    /// re-estimated before the next cycle when a fixity changes.
+    pub fn set_fixity(&mut self, id: u64, fix: Fixity) -> Result<()> {
+        let i = self.index_of(id)?;
+        if self.balls.fix[i] != fix {
+            self.balls.fix[i] = fix;
+            self.check_dt = true;
+            self.needs_dt_init = true;
         }
         Ok(())
     }
 
-    /// Validates every row.
-    pub fn validate(&self) -> Result<()> {
-        for (k, r) in self.rows.iter().enumerate() {
-            r.props.validate(&format!("contact_models[{k}]"))?;
+    /// Sets the local-damping factor α of the balls of `group` (overriding
+    /// `SimParams::local_damping` for them; the geogrid has its own α_g); `None` removes it.
+    pub fn set_group_damping(&mut self, group: &str, alpha: Option<f64>) -> Result<()> {
+        self.group_ids(group)?;
+        self.group_damping.retain(|(g, _)| g != group);
+        if let Some(a) = alpha {
+            crate::error::check_range(&format!("group_damping[{group}]"), a, 0.0, 1.0)?;
+            self.group_damping.push((group.to_string(), a));
         }
         Ok(())
     }
 
-    /// The row index for groups (a, b), if any.
-    pub fn lookup(&self, a: &str, b: &str) -> Option<usize> {
-        if let Some(k) = self.rows.iter().position(|r| r.matches_exactly(a, b)) {
-            return Some(k);
+    /// The local-damping factor of each group number.
+    fn damping_by_group(&self) -> Vec<f64> {
+        self.groups
+            .iter()
+            .map(|g| {
+                self.group_damping
+                    .iter()
+                    .find(|(n, _)| n == g)
+                    .map(|x| x.1)
+                    .unwrap_or(self.params.local_damping)
+            })
+            .collect()
+    }
+
+    /// Sets the fixity of every ball of a group; returns how many.
+    pub fn set_group_fixity(&mut self, group: &str, fix: Fixity) -> Result<usize> {
+        let ids = self.group_ids(group)?;
+        for &id in &ids {
+            self.set_fixity(id, fix)?;
         }
-        let m = |x: &str, y: &str| x == "*" || x == y;
-        self.rows.iter().position(|r| {
-            let [ra, rb] = &r.between;
-            (m(ra, a) && m(rb, b)) || (m(ra, b) && m(rb, a))
-        })
+        Ok(ids.len())
+    }
+
+    /// Sets a ball's velocity (m/s).
+    pub fn set_velocity(&mut self, id: u64, v: [f64; 3]) -> Result<()> {
+        crate::error::check_finite3("velocity", v)?;
+        let i = self.index_of(id)?;
+        self.balls.vel[i] = v3(v);
+        Ok(())
+    }
+
+    /// Sets a ball's angular velocity (rad/s).
+    pub fn set_spin(&mut self, id: u64, w: [f64; 3]) -> Result<()> {
+        crate::error::check_finite3("spin", w)?;
+        let i = self.index_of(id)?;
+        self.balls.spin[i] = v3(w);
+        Ok(())
+    }
+
+    /// Sets a ball's position (m); contacts are re-detected before the next cycle.
+    pub fn set_position(&mut self, id: u64, x: [f64; 3]) -> Result<()> {
+        crate::error::check_finite3("position", x)?;
+        let i = self.index_of(id)?;
+        self.balls.pos[i] = v3(x);
+        self.needs_rebuild = true;
+        self.needs_prime = true;
+        Ok(())
+    }
+
+    /// Sets a ball's radius (m), keeping its density (mass and inertia follow).
+    pub fn set_radius(&mut self, id: u64, r: f64) -> Result<()> {
+        crate::error::check_positive("radius", r)?;
+        let i = self.index_of(id)?;
+        self.balls.radius[i] = r;
+        self.balls.update_mass(i);
+        self.needs_rebuild = true;
+        self.needs_prime = true;
+        self.check_dt = true;
+        self.needs_dt_init = true;
+        Ok(())
+    }
+
+    /// Sets a constant applied force (N) and moment (N·m) on a ball.
+    pub fn set_applied_load(&mut self, id: u64, force: [f64; 3], moment: [f64; 3]) -> Result<()> {
+        crate::error::check_finite3("applied_force", force)?;
+        crate::error::check_finite3("applied_moment", moment)?;
+        let i = self.index_of(id)?;
+        self.balls.applied_force[i] = v3(force);
+        self.balls.applied_moment[i] = v3(moment);
+        Ok(())
+    }
+
+    /// The out-of-balance force on a ball (contacts + gravity + applied) (N).
+    pub fn unbalanced_force(&self, i: usize) -> Vec3 {
+        self.balls.force[i]
+            + v3(self.params.gravity) * self.balls.mass[i]
+            + self.balls.applied_force[i]
     }
 }

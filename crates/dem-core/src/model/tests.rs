@@ -1,8 +1,8 @@
 //! The four-wide (AVX2) force kernel against the scalar one, through whole cycles.
 
+use crate::contact_model::hill_kernel::{SCALAR_ONLY, four_wide};
+use crate::contact_model::{HillProps, ModelProps};
 use crate::generate::RandomCloud;
-use crate::kernel::{SCALAR_ONLY, four_wide};
-use crate::model::{HillProps, ModelProps};
 use crate::{Fixity, Model, SimParams};
 use std::sync::atomic::Ordering;
 

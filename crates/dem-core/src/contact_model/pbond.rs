@@ -412,7 +412,7 @@ impl ContactLaw for LinearPbond {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::linear::LINEAR_FIELDS;
+    use crate::contact_model::linear::LINEAR_FIELDS;
     const BOND_FIELDS: &[&str] = &[
         "bond",
         "radius",

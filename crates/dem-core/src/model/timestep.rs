@@ -37,7 +37,7 @@ impl Model {
                 .enumerate()
                 .for_each(|(ci, rs)| {
                     let r = ci * CHUNK..ci * CHUNK + rs.len();
-                    crate::kernel::hill_rows_bb(
+                    crate::contact_model::hill_kernel::hill_rows_bb(
                         &c.hill_bb.keys[r.clone()],
                         &c.hill_bb.state[r],
                         &balls.pos,

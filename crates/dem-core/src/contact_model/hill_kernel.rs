@@ -20,8 +20,8 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use crate::contact::{ChunkKeys, ContactOut, OverlapCheck, StiffRow, scalar_chunk_bb};
+use crate::contact_model::{Hill, HillState};
 use crate::math::Vec3;
-use crate::model::{Hill, HillState};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The hill model's ball-ball force pass runs this file's four-lane kernel (the energy pass, which
@@ -111,7 +111,7 @@ pub(crate) fn hill_rows_bb(
 fn scalar_row(key: (u32, u32), st: &HillState, pos: &[Vec3], radius: &[f64]) -> StiffRow {
     let (i, j) = (key.0 as usize, key.1 as usize);
     crate::contact::stiffness_row_from(
-        &<Hill as crate::model::ContactLaw>::stiffness(st),
+        &<Hill as crate::contact_model::ContactLaw>::stiffness(st),
         &pos[i],
         &pos[j],
         radius[i],
@@ -122,8 +122,8 @@ fn scalar_row(key: (u32, u32), st: &HillState, pos: &[Vec3], radius: &[f64]) -> 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::*;
+    use crate::contact_model::Moisture;
     use crate::math::{Vec3, dot3};
-    use crate::model::Moisture;
     use std::arch::x86_64::*;
 
     const W: usize = 4;
@@ -572,8 +572,8 @@ mod tests {
     use super::*;
     use crate::body::BallStore;
     use crate::contact::scalar_chunk_bb;
+    use crate::contact_model::{ContactLaw, HillProps, Moisture, PairInfo};
     use crate::math::Vec3;
-    use crate::model::{ContactLaw, HillProps, Moisture, PairInfo};
     use crate::rng::Rng;
 
     fn bits(o: &ContactOut) -> [u64; 9] {

@@ -91,7 +91,7 @@ type NewList<L> = Vec<((u32, u32), u32, <L as ContactLaw>::State)>;
 /// Contacts about to be added, one list per model.
 #[derive(Default)]
 pub(super) struct NewContacts {
-    lin: NewList<crate::model::Linear>,
+    lin: NewList<crate::contact_model::Linear>,
     hill: NewList<Hill>,
     pb: NewList<LinearPbond>,
 }
@@ -101,7 +101,7 @@ impl NewContacts {
         match props {
             ModelProps::Linear(p) => {
                 self.lin
-                    .push((key, row, crate::model::Linear::new_state(p, pair)))
+                    .push((key, row, crate::contact_model::Linear::new_state(p, pair)))
             }
             ModelProps::Hill(p) => self.hill.push((key, row, Hill::new_state(p, pair))),
             ModelProps::LinearPbond(p) => self.pb.push((key, row, LinearPbond::new_state(p, pair))),

@@ -3,10 +3,10 @@
 //! validation tests assert them.
 
 use crate::body::{BallSpec, Fixity};
+use crate::contact_model::{HillProps, LinearProps, ModelProps, Moisture};
 use crate::error::Result;
-use crate::model::{HillProps, LinearProps, ModelProps, Moisture};
+use crate::model::Model;
 use crate::params::{SimParams, TimeStep};
-use crate::world::Model;
 use serde::Serialize;
 
 /// One published number and the value computed for it.

@@ -1,0 +1,302 @@
+//! Contact models: the trait every model implements, the contact kinematics handed to it, and the
+//! contact-model assignment table (PFC's CMAT).
+//!
+//! Each model is a type implementing [`ContactLaw`]; contacts of one model live in their own
+//! arrays ([`crate::contact::ContactArray`]), so the force law runs in a monomorphic loop with no
+//! virtual call per contact. Adding a model means one file here plus one line in
+//! [`crate::for_each_contact_array!`] and one variant in [`ModelProps`].
+
+pub mod hill;
+pub(crate) mod hill_kernel;
+pub mod linear;
+pub mod pbond;
+
+use crate::error::{Error, Result};
+use crate::math::Vec3;
+use serde::{Deserialize, Serialize};
+
+pub use hill::{Hill, HillProps, HillState, Moisture};
+pub use linear::{Linear, LinearProps, LinearState};
+pub use pbond::{LinearPbond, LinearPbondProps, LinearPbondState};
+
+/// What a model needs to know about the two ends when a contact is created.
+#[derive(Debug, Clone, Copy)]
+pub struct PairInfo {
+    /// Radius of end 1 (m).
+    pub r1: f64,
+    /// Radius of end 2 (m); infinite for a wall.
+    pub r2: f64,
+    /// Mass of end 1 (kg).
+    pub m1: f64,
+    /// Mass of end 2 (kg); infinite for a wall.
+    pub m2: f64,
+    /// True when end 2 is a wall.
+    pub wall: bool,
+}
+
+impl PairInfo {
+    /// R_o = min(R1, R2), the smaller radius.
+    pub fn r_min(&self) -> f64 {
+        self.r1.min(self.r2)
+    }
+    /// The effective (reduced) mass m_e = (1/m1 + 1/m2)⁻¹ (= m1 against a wall).
+    pub fn m_eff(&self) -> f64 {
+        if self.wall {
+            self.m1
+        } else {
+            1.0 / (1.0 / self.m1 + 1.0 / self.m2)
+        }
+    }
+    /// The effective radius R_e = (1/R1 + 1/R2)⁻¹ (= R1 against a wall).
+    pub fn r_eff(&self) -> f64 {
+        if self.wall {
+            self.r1
+        } else {
+            1.0 / (1.0 / self.r1 + 1.0 / self.r2)
+        }
+    }
+    /// The deformability length L = R1 + R2 (= R1 against a wall).
+    pub fn length(&self) -> f64 {
+        if self.wall {
+            self.r1
+        } else {
+            self.r1 + self.r2
+        }
+    }
+}
+
+/// The kinematic state of a contact in this cycle (hill memo §1.3, Eq. 3-6).
+#[derive(Debug, Clone, Copy)]
+pub struct Kinematics {
+    /// Contact-plane normal n̂_c, unit, from end 1 towards end 2.
+    pub n: Vec3,
+    /// Contact gap g_c (m), > 0 is open.
+    pub gap: f64,
+    /// Relative translational velocity at the contact point, δ̇ = ẋ_c⁽²⁾ − ẋ_c⁽¹⁾ (m/s).
+    pub vel: Vec3,
+    /// Relative rotational velocity θ̇ = ω⁽²⁾ − ω⁽¹⁾ (rad/s).
+    pub spin: Vec3,
+    /// Time step Δt (s).
+    pub dt: f64,
+}
+
+/// What a force law returns: the contact force and moment acting on end 2 (end 1 receives the
+/// opposite), and this step's dissipated energies when energy tracking is on.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LawOut {
+    /// Contact force F_c on end 2 (N).
+    pub force: Vec3,
+    /// Contact moment M_c on end 2 (N·m).
+    pub moment: Vec3,
+    /// Energy dissipated by friction slip in this step (J).
+    pub slip: f64,
+    /// Energy dissipated by dashpots in this step (J).
+    pub dashpot: f64,
+}
+
+/// Translational and rotational stiffnesses of a contact for the time-step estimate.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Stiffness {
+    /// Normal translational stiffness (N/m).
+    pub kn: f64,
+    /// Shear translational stiffness (N/m).
+    pub ks: f64,
+    /// Twisting rotational stiffness (N·m/rad).
+    pub kt: f64,
+    /// Bending rotational stiffness (N·m/rad).
+    pub kb: f64,
+}
+
+/// F(ξ) = √(1+ξ²) − ξ of Eq. 20: the stiffness increase that accounts for dashpots.
+pub(crate) fn dashpot_factor(xi: f64) -> f64 {
+    (1.0 + xi * xi).sqrt() - xi
+}
+
+/// A contact model (force-displacement law) with its properties and per-contact state.
+///
+/// The hot path is [`ContactLaw::force`]: it must not allocate, lock or fail.
+pub trait ContactLaw: Send + Sync + 'static {
+    /// Name in configs, checkpoints and messages (`"linear"`, `"hill"`, `"linear_pbond"`).
+    const NAME: &'static str;
+    /// Assignment-table properties (serde).
+    type Props: Clone + std::fmt::Debug + PartialEq + Send + Sync;
+    /// Per-contact parameters and history.
+    type State: Copy + Clone + std::fmt::Debug + Send + Sync;
+    /// Names of the `f64` slots of a packed state (checkpoint column names).
+    const STATE_FIELDS: &'static [&'static str];
+
+    /// Validates properties; `at` names the table entry in messages.
+    fn validate(props: &Self::Props, at: &str) -> Result<()>;
+    /// The state of a new contact.
+    fn new_state(props: &Self::Props, pair: &PairInfo) -> Self::State;
+    /// Updates the contact force, returning force and moment on end 2.
+    fn force<const ENERGY: bool>(s: &mut Self::State, k: &Kinematics) -> LawOut;
+    /// The fast path of the force pass: when the contact carries no force at gap `gap` (open, no
+    /// bridge, no bond), updates the state for it and returns true; the kernel then writes a zero
+    /// output without computing the relative motion. The default never takes the fast path.
+    #[inline(always)]
+    fn open_update(_s: &mut Self::State, _gap: f64) -> bool {
+        false
+    }
+    /// True when the contact must be kept even if the pair is beyond the detection distance
+    /// (a wet liquid bridge, an intact bond).
+    fn persistent(s: &Self::State) -> bool;
+    /// True when the contact carries force (the model's activity criterion).
+    fn active(s: &Self::State) -> bool;
+    /// Stiffnesses for the time-step estimate, from the state of the last force update.
+    fn stiffness(s: &Self::State) -> Stiffness;
+    /// Elastic strain energy stored in the contact (J).
+    fn strain_energy(s: &Self::State) -> f64;
+    /// Sets a modifiable property of an existing contact by name.
+    fn set_property(s: &mut Self::State, name: &str, value: f64) -> Result<()>;
+    /// Reads a property or state variable of a contact by name.
+    fn property(s: &Self::State, name: &str) -> Option<f64>;
+    /// A quantity derived from the state and the contact force on end 2 (`force`) with normal
+    /// `n` (e.g. the hill model's surface normal force, which it does not store); `None`: ask
+    /// [`ContactLaw::property`].
+    fn derived(_s: &Self::State, _name: &str, _force: &Vec3, _n: &Vec3) -> Option<f64> {
+        None
+    }
+    /// Packs the state into `STATE_FIELDS.len()` numbers (exactly: restarts are bitwise).
+    fn pack(s: &Self::State, out: &mut Vec<f64>);
+    /// Unpacks a state written by [`ContactLaw::pack`].
+    fn unpack(v: &[f64]) -> Self::State;
+}
+
+/// The properties of one assignment-table entry, tagged by model name.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ModelProps {
+    /// The linear model.
+    Linear(LinearProps),
+    /// The hill model.
+    Hill(HillProps),
+    /// The linear parallel-bond model.
+    LinearPbond(LinearPbondProps),
+}
+
+impl ModelProps {
+    /// The model name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ModelProps::Linear(_) => Linear::NAME,
+            ModelProps::Hill(_) => Hill::NAME,
+            ModelProps::LinearPbond(_) => LinearPbond::NAME,
+        }
+    }
+    /// Validates the properties.
+    pub fn validate(&self, at: &str) -> Result<()> {
+        match self {
+            ModelProps::Linear(p) => Linear::validate(p, at),
+            ModelProps::Hill(p) => Hill::validate(p, at),
+            ModelProps::LinearPbond(p) => LinearPbond::validate(p, at),
+        }
+    }
+}
+
+/// One row of the contact-model assignment table: contacts between balls of group `between[0]`
+/// and balls (or walls) of group `between[1]` get model `props`. `"*"` matches any group.
+///
+/// In TOML the model name and its properties sit beside `between`:
+/// `{ between = ["grain", "grain"], model = "hill", young_modulus = 29e9, poisson_ratio = 0.15 }`;
+/// unknown keys are errors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "AssignmentRaw", into = "AssignmentRaw")]
+pub struct Assignment {
+    /// The two groups.
+    pub between: [String; 2],
+    /// The model and its properties.
+    pub props: ModelProps,
+}
+
+#[derive(Serialize, Deserialize)]
+struct AssignmentRaw {
+    between: [String; 2],
+    #[serde(flatten)]
+    rest: serde_json::Map<String, serde_json::Value>,
+}
+
+impl TryFrom<AssignmentRaw> for Assignment {
+    type Error = String;
+    fn try_from(r: AssignmentRaw) -> std::result::Result<Self, String> {
+        let props: ModelProps = serde_json::from_value(serde_json::Value::Object(r.rest))
+            .map_err(|e| format!("contact model between {:?}: {e}", r.between))?;
+        Ok(Assignment {
+            between: r.between,
+            props,
+        })
+    }
+}
+
+impl From<Assignment> for AssignmentRaw {
+    fn from(a: Assignment) -> Self {
+        let rest = match serde_json::to_value(&a.props) {
+            Ok(serde_json::Value::Object(m)) => m,
+            _ => serde_json::Map::new(),
+        };
+        AssignmentRaw {
+            between: a.between,
+            rest,
+        }
+    }
+}
+
+impl Assignment {
+    fn matches_exactly(&self, a: &str, b: &str) -> bool {
+        let [ra, rb] = &self.between;
+        (ra == a && rb == b) || (ra == b && rb == a)
+    }
+}
+
+/// The contact-model assignment table: an ordered list of rows; the first exact (a, b) or (b, a)
+/// match wins, then rows with a `"*"`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct AssignmentTable {
+    /// The rows.
+    pub rows: Vec<Assignment>,
+}
+
+impl AssignmentTable {
+    /// Adds or replaces the row for (a, b).
+    pub fn set(&mut self, a: &str, b: &str, props: ModelProps) -> Result<()> {
+        props.validate(&format!("contact_models[{a}, {b}]"))?;
+        if a.is_empty() || b.is_empty() {
+            return Err(Error::invalid(
+                "contact_models.a/b",
+                "\"\"",
+                "group names must be non-empty (or \"*\")",
+            ));
+        }
+        let row = Assignment {
+            between: [a.into(), b.into()],
+            props,
+        };
+        if let Some(r) = self.rows.iter_mut().find(|r| r.matches_exactly(a, b)) {
+            *r = row;
+        } else {
+            self.rows.push(row);
+        }
+        Ok(())
+    }
+
+    /// Validates every row.
+    pub fn validate(&self) -> Result<()> {
+        for (k, r) in self.rows.iter().enumerate() {
+            r.props.validate(&format!("contact_models[{k}]"))?;
+        }
+        Ok(())
+    }
+
+    /// The row index for groups (a, b), if any.
+    pub fn lookup(&self, a: &str, b: &str) -> Option<usize> {
+        if let Some(k) = self.rows.iter().position(|r| r.matches_exactly(a, b)) {
+            return Some(k);
+        }
+        let m = |x: &str, y: &str| x == "*" || x == y;
+        self.rows.iter().position(|r| {
+            let [ra, rb] = &r.between;
+            (m(ra, a) && m(rb, b)) || (m(ra, b) && m(rb, a))
+        })
+    }
+}
