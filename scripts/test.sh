@@ -33,3 +33,5 @@ if [ "${PAVEGRID_STANDALONE_CLONE:-0}" = 1 ]; then
 fi
 "$PY" -m pip install -q "./py[test]"
 "$PY" -m pytest -q py/tests
+# The stubs match the native module (every function, class and signature; < 30 s).
+"$PY" -m mypy.stubtest pavegrid._core
