@@ -33,7 +33,11 @@
 //!
 //! Measured at half size (seed 10001, at the commit that added this file): porosity 0.2804 (C5Q)
 //! and 0.2458 (C5Q_SS20, spheres 0.184 / 0.302 / 0.252: printed, not checked); M_r 337.4 / 385.8
-//! MPa (C5Q dry / moist) and 327.6 / 375.8 MPa (C5Q_SS20), 20,045 / 19,858 wet contacts.
+//! MPa (C5Q dry / moist) and 327.6 / 375.8 MPa (C5Q_SS20), 20,045 / 19,858 wet contacts. At full
+//! size (the ignored test, stopped after its first specimen): C5Q 27,590 grains, porosity 0.2786
+//! (spheres 0.274 / 0.276 / 0.286, r = 40.7 mm), step 4 180,200 cycles, ~1.5 h on two busy cores;
+//! the C5Q_SS20 specimen of the full-size test has not been run to the end (hours at the grid's
+//! time step), so the memo's 0.290 is not yet checked anywhere.
 //!
 //! Tolerances: porosity ± 0.01 (the issue's), M_r ± 15 % of 332 / 386 MPa (the memo's "≈"); "the
 //! same with and without the grid" checked as |M_r,grid / M_r,no grid − 1| ≤ 0.15; moisture
