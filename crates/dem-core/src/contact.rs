@@ -6,7 +6,7 @@
 //! bitwise identical for any thread count (no atomics, no locks).
 
 use crate::body::BallStore;
-use crate::contact_model::{ContactLaw, Hill, Kinematics, LawOut, Linear, LinearPbond};
+use crate::contact_model::{ContactLaw, Kinematics, LawOut, ModelProps, PairInfo};
 use crate::math::{Vec3, cross3, dot3};
 use crate::wall::Wall;
 use rayon::prelude::*;
@@ -125,122 +125,137 @@ pub(crate) struct StiffRow {
     pub rot2: Vec3,
 }
 
-/// All contact arrays of a model.
-#[derive(Debug, Clone, Default)]
-pub struct Contacts {
-    /// Linear, ball-ball.
-    pub linear_bb: ContactArray<Linear>,
-    /// Hill, ball-ball.
-    pub hill_bb: ContactArray<Hill>,
-    /// Linear parallel bond, ball-ball.
-    pub pbond_bb: ContactArray<LinearPbond>,
-    /// Linear, ball-wall.
-    pub linear_bw: ContactArray<Linear>,
-    /// Hill, ball-wall.
-    pub hill_bw: ContactArray<Hill>,
-    /// Linear parallel bond, ball-wall.
-    pub pbond_bw: ContactArray<LinearPbond>,
-}
+/// Generates [`Contacts`] and [`NewContacts`] from [`crate::contact_model_list!`].
+#[macro_export]
+#[doc(hidden)]
+macro_rules! __contact_arrays {
+    (() $( $(#[$cfg:meta])* $variant:ident($law:ident, $props:ident) $bb:ident $bw:ident $doc:literal; )*) => {
+        /// All contact arrays of a model: one ball-ball and one ball-wall array per line of
+        /// [`crate::contact_model_list!`].
+        #[derive(Debug, Clone, Default)]
+        pub struct Contacts {
+            $(
+                $(#[$cfg])*
+                #[doc = concat!($doc, ", ball-ball.")]
+                pub $bb: ContactArray<$crate::contact_model::$law>,
+            )*
+            $(
+                $(#[$cfg])*
+                #[doc = concat!($doc, ", ball-wall.")]
+                pub $bw: ContactArray<$crate::contact_model::$law>,
+            )*
+        }
 
-/// Applies `$body` to every contact array in a fixed order, binding the array to `$arr`, a bool
-/// `$bb` (ball-ball?) and the law type to `$law`. The one place that lists the arrays: adding a
-/// model adds one line per kind here.
+        /// Contacts about to be added, one list per model (fields named after the model's
+        /// ball-ball array), routed by their assignment-table row's [`ModelProps`].
+        #[derive(Default)]
+        pub(crate) struct NewContacts {
+            $( $(#[$cfg])* $bb: NewList<$crate::contact_model::$law>, )*
+        }
+
+        impl NewContacts {
+            /// Adds a contact `key` made by table row `row` (`props`) between `pair`.
+            pub(crate) fn push(&mut self, props: &ModelProps, key: (u32, u32), row: u32, pair: &PairInfo) {
+                use $crate::contact_model::ContactLaw as _;
+                match props {
+                    $(
+                        $(#[$cfg])*
+                        ModelProps::$variant(p) => self.$bb.push((
+                            key,
+                            row,
+                            $crate::contact_model::$law::new_state(p, pair),
+                        )),
+                    )*
+                }
+            }
+            /// Number of contacts.
+            pub(crate) fn len(&self) -> usize {
+                let mut n = 0;
+                $( $(#[$cfg])* { n += self.$bb.len(); } )*
+                n
+            }
+            /// Merges the lists into the ball-ball (`bb`) or ball-wall arrays.
+            pub(crate) fn merge_into(self, c: &mut Contacts, bb: bool) {
+                $(
+                    $(#[$cfg])*
+                    if bb {
+                        c.$bb.merge(self.$bb, true);
+                    } else {
+                        c.$bw.merge(self.$bb, false);
+                    }
+                )*
+            }
+        }
+    };
+}
+crate::contact_model_list!(__contact_arrays!());
+
+type NewList<L> = Vec<((u32, u32), u32, <L as ContactLaw>::State)>;
+
+/// Applies `$body` to every contact array in a fixed order (the ball-ball arrays in the order of
+/// [`crate::contact_model_list!`], then the ball-wall arrays), binding the array to `$arr`, a bool
+/// `$bb` (ball-ball?) and the law type to `$law`.
 #[macro_export]
 #[doc(hidden)]
 macro_rules! for_each_contact_array {
-    ($contacts:expr, |$arr:ident, $bb:ident, $law:ident| $body:block) => {{
-        {
-            #[allow(dead_code)]
-            type $law = $crate::contact_model::Linear;
-            let $bb = true;
-            let $arr = &mut $contacts.linear_bb;
-            $body
-        }
-        {
-            #[allow(dead_code)]
-            type $law = $crate::contact_model::Hill;
-            let $bb = true;
-            let $arr = &mut $contacts.hill_bb;
-            $body
-        }
-        {
-            #[allow(dead_code)]
-            type $law = $crate::contact_model::LinearPbond;
-            let $bb = true;
-            let $arr = &mut $contacts.pbond_bb;
-            $body
-        }
-        {
-            #[allow(dead_code)]
-            type $law = $crate::contact_model::Linear;
-            let $bb = false;
-            let $arr = &mut $contacts.linear_bw;
-            $body
-        }
-        {
-            #[allow(dead_code)]
-            type $law = $crate::contact_model::Hill;
-            let $bb = false;
-            let $arr = &mut $contacts.hill_bw;
-            $body
-        }
-        {
-            #[allow(dead_code)]
-            type $law = $crate::contact_model::LinearPbond;
-            let $bb = false;
-            let $arr = &mut $contacts.pbond_bw;
-            $body
-        }
-    }};
+    ($contacts:expr, |$arr:ident, $bb:ident, $law:ident| $body:block) => {
+        $crate::contact_model_list!(__each_contact_array!(__borrow_mut ($contacts) $arr $bb $law $body))
+    };
 }
 
 /// Same as [`for_each_contact_array!`] with shared references.
 #[macro_export]
 #[doc(hidden)]
 macro_rules! for_each_contact_array_ref {
-    ($contacts:expr, |$arr:ident, $bb:ident, $law:ident| $body:block) => {{
-        {
-            #[allow(dead_code)]
-            type $law = $crate::contact_model::Linear;
-            let $bb = true;
-            let $arr = &$contacts.linear_bb;
-            $body
-        }
-        {
-            #[allow(dead_code)]
-            type $law = $crate::contact_model::Hill;
-            let $bb = true;
-            let $arr = &$contacts.hill_bb;
-            $body
-        }
-        {
-            #[allow(dead_code)]
-            type $law = $crate::contact_model::LinearPbond;
-            let $bb = true;
-            let $arr = &$contacts.pbond_bb;
-            $body
-        }
-        {
-            #[allow(dead_code)]
-            type $law = $crate::contact_model::Linear;
-            let $bb = false;
-            let $arr = &$contacts.linear_bw;
-            $body
-        }
-        {
-            #[allow(dead_code)]
-            type $law = $crate::contact_model::Hill;
-            let $bb = false;
-            let $arr = &$contacts.hill_bw;
-            $body
-        }
-        {
-            #[allow(dead_code)]
-            type $law = $crate::contact_model::LinearPbond;
-            let $bb = false;
-            let $arr = &$contacts.pbond_bw;
-            $body
-        }
+    ($contacts:expr, |$arr:ident, $bb:ident, $law:ident| $body:block) => {
+        $crate::contact_model_list!(__each_contact_array!(__borrow_ref ($contacts) $arr $bb $law $body))
+    };
+}
+
+/// `&mut` of a place (for [`__each_contact_array!`]).
+#[macro_export]
+#[doc(hidden)]
+macro_rules! __borrow_mut {
+    ($place:expr) => {
+        &mut $place
+    };
+}
+
+/// `&` of a place (for [`__each_contact_array!`]).
+#[macro_export]
+#[doc(hidden)]
+macro_rules! __borrow_ref {
+    ($place:expr) => {
+        &$place
+    };
+}
+
+/// The expansion of [`for_each_contact_array!`] over the lines of [`crate::contact_model_list!`].
+#[macro_export]
+#[doc(hidden)]
+macro_rules! __each_contact_array {
+    (($borrow:ident ($contacts:expr) $arr:ident $bbv:ident $lawv:ident $body:block)
+     $( $(#[$cfg:meta])* $variant:ident($law:ident, $props:ident) $bb:ident $bw:ident $doc:literal; )*) => {{
+        $(
+            $(#[$cfg])*
+            {
+                #[allow(dead_code)]
+                type $lawv = $crate::contact_model::$law;
+                let $bbv = true;
+                let $arr = $crate::$borrow!($contacts.$bb);
+                $body
+            }
+        )*
+        $(
+            $(#[$cfg])*
+            {
+                #[allow(dead_code)]
+                type $lawv = $crate::contact_model::$law;
+                let $bbv = false;
+                let $arr = $crate::$borrow!($contacts.$bw);
+                $body
+            }
+        )*
     }};
 }
 
@@ -447,10 +462,13 @@ pub(crate) struct KernelReport {
     pub first_overlap: Option<usize>,
 }
 
-/// What the force kernels ask of a model beyond [`ContactLaw`]: whether a contact's overlap is
-/// checked (bonded linear parallel bond contacts are not: grid balls overlap by construction),
-/// and the kernel that runs a chunk of its ball-ball contacts.
-pub(crate) trait OverlapCheck: ContactLaw + Sized {
+/// What the force pass and the time-step estimate ask of a model beyond [`ContactLaw`]: whether a
+/// contact's overlap is checked, the kernel that runs a chunk of its ball-ball contacts and the one
+/// that gives their stiffness rows. Every method has a default (the scalar kernels), so a model
+/// that needs nothing special implements it with an empty `impl`.
+pub(crate) trait ContactKernel: ContactLaw + Sized {
+    /// False for contacts whose overlap is not checked against the allowed ratio (bonded linear
+    /// parallel bond contacts: grid balls overlap by construction). The default: checked.
     fn check_overlap(_s: &Self::State) -> bool {
         true
     }
@@ -469,12 +487,34 @@ pub(crate) trait OverlapCheck: ContactLaw + Sized {
     ) -> usize {
         scalar_chunk_bb::<Self, ENERGY>(keys, st, os, ws, dt, ratio)
     }
-}
-impl OverlapCheck for Linear {}
-impl OverlapCheck for LinearPbond {
-    fn check_overlap(s: &Self::State) -> bool {
-        s.bond != crate::contact_model::pbond::BondState::Bonded
+    /// The time-step estimate's stiffness rows of a run of ball-ball contacts (`keys[k]`, `st[k]`
+    /// → `out[k]`). The default evaluates [`stiffness_row_from`] per contact; a model may override
+    /// it with a kernel that gives the same bits.
+    #[inline(always)]
+    fn rows_bb(
+        keys: &[(u32, u32)],
+        st: &[Self::State],
+        pos: &[Vec3],
+        radius: &[f64],
+        out: &mut [StiffRow],
+    ) {
+        for ((&key, s), r) in keys.iter().zip(st).zip(out.iter_mut()) {
+            *r = scalar_row_bb::<Self>(key, s, pos, radius);
+        }
     }
+}
+
+/// The stiffness row of one ball-ball contact (`key`, state `s`): [`stiffness_row_from`] with the
+/// model's stiffnesses (the default of [`ContactKernel::rows_bb`], per contact).
+#[inline(always)]
+pub(crate) fn scalar_row_bb<L: ContactLaw>(
+    key: (u32, u32),
+    s: &L::State,
+    pos: &[Vec3],
+    radius: &[f64],
+) -> StiffRow {
+    let (i, j) = (key.0 as usize, key.1 as usize);
+    stiffness_row_from(&L::stiffness(s), &pos[i], &pos[j], radius[i], radius[j])
 }
 
 /// The output of a ball-ball contact: with r_c1 = l₁ n̂ and r_c2 = −l₂ n̂ the moments
@@ -495,9 +535,9 @@ fn write_out(o: &mut ContactOut, lo: &LawOut, rc1: &Vec3, rc2: &Vec3) {
 }
 
 /// The force pass over one chunk of ball-ball contacts, one contact at a time (see
-/// [`OverlapCheck::chunk_bb`]).
+/// [`ContactKernel::chunk_bb`]).
 #[inline(always)]
-pub(crate) fn scalar_chunk_bb<L: ContactLaw + OverlapCheck, const ENERGY: bool>(
+pub(crate) fn scalar_chunk_bb<L: ContactLaw + ContactKernel, const ENERGY: bool>(
     keys: ChunkKeys,
     st: &mut [L::State],
     os: &mut [ContactOut],
@@ -533,7 +573,7 @@ pub(crate) fn scalar_chunk_bb<L: ContactLaw + OverlapCheck, const ENERGY: bool>(
 }
 
 /// The force pass over ball-ball contacts of one model.
-pub(crate) fn forces_ball_ball<L: OverlapCheck, const ENERGY: bool>(
+pub(crate) fn forces_ball_ball<L: ContactKernel, const ENERGY: bool>(
     arr: &mut ContactArray<L>,
     balls: &BallStore,
     dt: f64,
@@ -588,7 +628,7 @@ impl WallAcc {
 /// The force pass over ball-wall contacts of one model, in parallel chunks of [`WALL_CHUNK`];
 /// each chunk sums its wall loads, and the chunk sums are added to `loads` in chunk order.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn forces_ball_wall<L: OverlapCheck, const ENERGY: bool>(
+pub(crate) fn forces_ball_wall<L: ContactKernel, const ENERGY: bool>(
     arr: &mut ContactArray<L>,
     balls: &BallStore,
     walls: &[Wall],
@@ -685,24 +725,6 @@ pub(crate) fn forces_ball_wall<L: OverlapCheck, const ENERGY: bool>(
     KernelReport {
         first_overlap: first.filter(|&b| b != usize::MAX),
     }
-}
-
-/// The stiffness row of ball-ball contact `c` (Eq. 19-21 for hill; PFC's diagonal estimate).
-#[inline(always)]
-pub(crate) fn stiffness_row_bb<L: ContactLaw>(
-    arr: &ContactArray<L>,
-    balls: &BallStore,
-    c: usize,
-) -> StiffRow {
-    let (i, j) = arr.keys[c];
-    let (i, j) = (i as usize, j as usize);
-    stiffness_row_from(
-        &L::stiffness(&arr.state[c]),
-        &balls.pos[i],
-        &balls.pos[j],
-        balls.radius[i],
-        balls.radius[j],
-    )
 }
 
 /// The stiffness row of a ball-ball contact with stiffnesses `st` between balls at `p1`, `p2`

@@ -357,8 +357,7 @@ impl Model {
                     Some(self.walls[ju].name.clone())
                 });
                 t.active.push(L::active(&a.state[k]));
-                t.bonded
-                    .push(L::NAME == "linear_pbond" && L::persistent(&a.state[k]));
+                t.bonded.push(L::bonded(&a.state[k]));
                 t.force.push([o.force.x, o.force.y, o.force.z]);
                 t.moment.push([mc.x, mc.y, mc.z]);
                 t.normal.push([n.x, n.y, n.z]);

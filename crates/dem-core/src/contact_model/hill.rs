@@ -10,7 +10,7 @@
 //! footnote 10) the wall is a half-space: R2 → ∞, m2 → ∞, and the wall's E and ν default to the
 //! grain's.
 
-use super::{ContactLaw, Kinematics, LawOut, PairInfo, Stiffness, dashpot_factor};
+use super::{ContactLaw, Kinematics, LawOut, PairInfo, Stiffness, coulomb_slider, dashpot_factor};
 use crate::error::{Error, Result, check_non_negative, check_poisson, check_positive, check_range};
 use crate::math::{Vec3, dot3, rotate_into_plane};
 use serde::{Deserialize, Serialize};
@@ -292,17 +292,7 @@ impl ContactLaw for Hill {
         let ks_t = s.ks_coef * sd;
         let fs_h0 = rotate_into_plane(&s.fs_h, &n);
         let trial = fs_h0 - vs * (ks_t * k.dt);
-        let tm2 = dot3(&trial, &trial);
-        let mut spring_slip = 0.0;
-        let fs_h = if tm2 <= cap * cap {
-            trial
-        } else {
-            let tm = tm2.sqrt();
-            if ENERGY && ks_t > 0.0 {
-                spring_slip = cap * (tm - cap) / ks_t;
-            }
-            trial * (cap / tm)
-        };
+        let (fs_h, spring_slip) = coulomb_slider::<ENERGY>(trial, cap, ks_t);
         // Eq. 17-18: add the shear dashpot, keep the total in the no-slip region.
         let fs_d = -vs * (s.eta_s * qd);
         let total = fs_h + fs_d;

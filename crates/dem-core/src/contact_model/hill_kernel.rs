@@ -19,14 +19,16 @@
 // lanes must give the scalar path's bits even then.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use crate::contact::{ChunkKeys, ContactOut, OverlapCheck, StiffRow, scalar_chunk_bb};
+use crate::contact::{
+    ChunkKeys, ContactKernel, ContactOut, StiffRow, scalar_chunk_bb, scalar_row_bb,
+};
 use crate::contact_model::{Hill, HillState};
 use crate::math::Vec3;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// The hill model's ball-ball force pass runs this file's four-lane kernel (the energy pass, which
-/// also needs the works, runs the scalar one).
-impl OverlapCheck for Hill {
+/// The hill model's ball-ball force pass and stiffness rows run this file's four-lane kernels (the
+/// energy pass, which also needs the works, runs the scalar one).
+impl ContactKernel for Hill {
     #[inline(always)]
     fn chunk_bb<const ENERGY: bool>(
         keys: ChunkKeys,
@@ -41,6 +43,16 @@ impl OverlapCheck for Hill {
         } else {
             hill_chunk_bb(keys, st, os, dt, ratio)
         }
+    }
+    #[inline(always)]
+    fn rows_bb(
+        keys: &[(u32, u32)],
+        st: &[HillState],
+        pos: &[Vec3],
+        radius: &[f64],
+        out: &mut [StiffRow],
+    ) {
+        hill_rows_bb(keys, st, pos, radius, out)
     }
 }
 
@@ -83,7 +95,7 @@ pub(crate) fn hill_chunk_bb(
 }
 
 /// The time-step estimate's stiffness rows of a run of hill ball-ball contacts (`keys[k]`,
-/// `st[k]` → `out[k]`); the same bits as [`crate::contact::stiffness_row_bb`] for [`Hill`]
+/// `st[k]` → `out[k]`); the same bits as [`crate::contact::scalar_row_bb`] for [`Hill`]
 /// (checked by this module's tests).
 pub(crate) fn hill_rows_bb(
     keys: &[(u32, u32)],
@@ -106,17 +118,10 @@ pub(crate) fn hill_rows_bb(
     }
 }
 
-/// One hill ball-ball stiffness row, scalar (the operations of `stiffness_row_bb`).
+/// One hill ball-ball stiffness row, scalar.
 #[inline(always)]
 fn scalar_row(key: (u32, u32), st: &HillState, pos: &[Vec3], radius: &[f64]) -> StiffRow {
-    let (i, j) = (key.0 as usize, key.1 as usize);
-    crate::contact::stiffness_row_from(
-        &<Hill as crate::contact_model::ContactLaw>::stiffness(st),
-        &pos[i],
-        &pos[j],
-        radius[i],
-        radius[j],
-    )
+    scalar_row_bb::<Hill>(key, st, pos, radius)
 }
 
 #[cfg(target_arch = "x86_64")]

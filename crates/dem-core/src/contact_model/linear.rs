@@ -6,7 +6,7 @@
 //! k_s = k_n/κ*. Hill memo Eq. 22-23 and Figure 9 give the two-grain check
 //! (k_n = 1.8221e8 N/m for E* = 29 GPa, R = 7.5 and 5.0 mm).
 
-use super::{ContactLaw, Kinematics, LawOut, PairInfo, Stiffness, dashpot_factor};
+use super::{ContactLaw, Kinematics, LawOut, PairInfo, Stiffness, coulomb_slider, dashpot_factor};
 use crate::error::{Error, Result, check_non_negative, check_positive, check_range};
 use crate::math::{Vec3, rotate_into_plane};
 use serde::{Deserialize, Serialize};
@@ -102,17 +102,9 @@ impl Linear {
         let fn_l = s.kn * k.gap;
         let cap = -s.friction * fn_l;
         let trial = rotate_into_plane(&s.fs_l, &n) - vs * (s.ks * k.dt);
-        let tm2 = trial.norm_squared();
         let mut out = LawOut::default();
-        let fs_l = if tm2 <= cap * cap {
-            trial
-        } else {
-            let tm = tm2.sqrt();
-            if ENERGY && s.ks > 0.0 {
-                out.slip = cap * (tm - cap) / s.ks;
-            }
-            trial * (cap / tm)
-        };
+        let (fs_l, slip) = coulomb_slider::<ENERGY>(trial, cap, s.ks);
+        out.slip = slip;
         let (mut fn_d, mut fs_d) = (0.0, Vec3::zeros());
         if s.normal_damping > 0.0 {
             fn_d = 2.0 * s.normal_damping * (s.m_c * s.kn).sqrt() * vn;
@@ -355,3 +347,6 @@ impl ContactLaw for Linear {
         Self::unpack_linear(v)
     }
 }
+
+/// The scalar kernels of the force pass and the time-step estimate.
+impl crate::contact::ContactKernel for Linear {}

@@ -1,23 +1,59 @@
-//! Contact models: the trait every model implements, the contact kinematics handed to it, and the
-//! contact-model assignment table (PFC's CMAT).
+//! Contact models: the trait every model implements, the contact kinematics handed to it, the one
+//! list of the models ([`crate::contact_model_list!`]) and the contact-model assignment table
+//! (PFC's CMAT).
 //!
 //! Each model is a type implementing [`ContactLaw`]; contacts of one model live in their own
 //! arrays ([`crate::contact::ContactArray`]), so the force law runs in a monomorphic loop with no
-//! virtual call per contact. Adding a model means one file here plus one line in
-//! [`crate::for_each_contact_array!`] and one variant in [`ModelProps`].
+//! virtual call per contact.
+//!
+//! ## Adding a contact model
+//! One file and one line: the file (here, beside `linear.rs`) defines the law type, its
+//! properties and its per-contact state, implements [`ContactLaw`] and the force pass's
+//! `ContactKernel` (an empty `impl` takes the scalar kernels), and declares itself with a `mod` line
+//! above; the one line goes into [`crate::contact_model_list!`]. Everything that lists the models
+//! is generated from that list: the [`ModelProps`] variant (its TOML name is the variant in
+//! snake case), the ball-ball and ball-wall arrays of [`crate::contact::Contacts`] and their order,
+//! the iteration over them (checkpoints, VTK, measurements, the force pass), the routing of new
+//! contacts and the time-step estimate's stiffness rows. `spring.rs` (compiled for the tests
+//! only) is such a model, and `model::tests::a_model_added_in_one_line_runs_everywhere` runs it.
 
 pub mod hill;
 pub(crate) mod hill_kernel;
 pub mod linear;
 pub mod pbond;
+#[cfg(test)]
+pub(crate) mod spring;
 
 use crate::error::{Error, Result};
-use crate::math::Vec3;
+use crate::math::{Vec3, dot3};
 use serde::{Deserialize, Serialize};
 
 pub use hill::{Hill, HillProps, HillState, Moisture};
 pub use linear::{Linear, LinearProps, LinearState};
 pub use pbond::{LinearPbond, LinearPbondProps, LinearPbondState};
+#[cfg(test)]
+pub(crate) use spring::{Spring, SpringProps};
+
+/// The one list of contact models. Each line: `Variant(Law, Props) ball_ball_field ball_wall_field
+/// "doc";` (the law and its properties are types of this module, the fields those of
+/// [`crate::contact::Contacts`]). The order here is the order of the arrays: every ball-ball array
+/// in list order, then every ball-wall array (checkpoints name each array, so reordering the list
+/// keeps old files readable, but it changes the order of summation and so the last bits).
+///
+/// Invoked as `contact_model_list!(generator!(args))`, it calls `generator! { (args) lines }`; the
+/// generators are in `contact.rs` (arrays, iteration, new contacts) and below ([`ModelProps`]).
+#[macro_export]
+#[doc(hidden)]
+macro_rules! contact_model_list {
+    ($then:ident ! ( $($args:tt)* )) => {
+        $crate::$then! { ( $($args)* )
+            Linear(Linear, LinearProps) linear_bb linear_bw "Linear";
+            Hill(Hill, HillProps) hill_bb hill_bw "Hill";
+            LinearPbond(LinearPbond, LinearPbondProps) pbond_bb pbond_bw "Linear parallel bond";
+            #[cfg(test)] Spring(Spring, SpringProps) spring_bb spring_bw "Test-only normal spring";
+        }
+    };
+}
 
 /// What a model needs to know about the two ends when a contact is created.
 #[derive(Debug, Clone, Copy)]
@@ -107,6 +143,26 @@ pub struct Stiffness {
     pub kb: f64,
 }
 
+/// The Coulomb slider the models share: the trial shear force `trial` kept within the shear
+/// strength `cap` (≥ 0) — the trial itself while |trial| ≤ cap, else the trial scaled back to the
+/// strength. With `ENERGY` and a spring stiffness `ks` > 0 it also returns the energy the slip
+/// dissipates, cap (|trial| − cap) / ks (0 when the contact sticks). The hill four-lane kernel
+/// (`hill_kernel.rs`) performs the same operations lane by lane.
+#[inline(always)]
+pub(crate) fn coulomb_slider<const ENERGY: bool>(trial: Vec3, cap: f64, ks: f64) -> (Vec3, f64) {
+    let tm2 = dot3(&trial, &trial);
+    if tm2 <= cap * cap {
+        return (trial, 0.0);
+    }
+    let tm = tm2.sqrt();
+    let slip = if ENERGY && ks > 0.0 {
+        cap * (tm - cap) / ks
+    } else {
+        0.0
+    };
+    (trial * (cap / tm), slip)
+}
+
 /// F(ξ) = √(1+ξ²) − ξ of Eq. 20: the stiffness increase that accounts for dashpots.
 pub(crate) fn dashpot_factor(xi: f64) -> f64 {
     (1.0 + xi * xi).sqrt() - xi
@@ -141,6 +197,11 @@ pub trait ContactLaw: Send + Sync + 'static {
     /// True when the contact must be kept even if the pair is beyond the detection distance
     /// (a wet liquid bridge, an intact bond).
     fn persistent(s: &Self::State) -> bool;
+    /// True when the contact is an intact bond: [`crate::Model::apply_assignments`] keeps it and
+    /// contact tables mark it bonded. The default: never.
+    fn bonded(_s: &Self::State) -> bool {
+        false
+    }
     /// True when the contact carries force (the model's activity criterion).
     fn active(s: &Self::State) -> bool;
     /// Stiffnesses for the time-step estimate, from the state of the last force update.
@@ -163,36 +224,47 @@ pub trait ContactLaw: Send + Sync + 'static {
     fn unpack(v: &[f64]) -> Self::State;
 }
 
-/// The properties of one assignment-table entry, tagged by model name.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ModelProps {
-    /// The linear model.
-    Linear(LinearProps),
-    /// The hill model.
-    Hill(HillProps),
-    /// The linear parallel-bond model.
-    LinearPbond(LinearPbondProps),
-}
+/// Generates [`ModelProps`] from [`crate::contact_model_list!`].
+#[macro_export]
+#[doc(hidden)]
+macro_rules! __model_props {
+    (() $( $(#[$cfg:meta])* $variant:ident($law:ident, $props:ident) $bb:ident $bw:ident $doc:literal; )*) => {
+        /// The properties of one assignment-table entry, tagged by model name (`model = "hill"`):
+        /// one variant per line of [`crate::contact_model_list!`].
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        #[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+        pub enum ModelProps {
+            $(
+                $(#[$cfg])*
+                #[doc = concat!("The ", $doc, " model.")]
+                $variant($props),
+            )*
+        }
 
-impl ModelProps {
-    /// The model name.
-    pub fn name(&self) -> &'static str {
-        match self {
-            ModelProps::Linear(_) => Linear::NAME,
-            ModelProps::Hill(_) => Hill::NAME,
-            ModelProps::LinearPbond(_) => LinearPbond::NAME,
+        impl ModelProps {
+            /// The names of every model, in the list's order.
+            #[allow(clippy::vec_init_then_push)] // the lines may carry `#[cfg]`, which `vec![]` cannot
+            pub fn names() -> Vec<&'static str> {
+                let mut v = Vec::new();
+                $( $(#[$cfg])* v.push($law::NAME); )*
+                v
+            }
+            /// The model name.
+            pub fn name(&self) -> &'static str {
+                match self {
+                    $( $(#[$cfg])* ModelProps::$variant(_) => $law::NAME, )*
+                }
+            }
+            /// Validates the properties.
+            pub fn validate(&self, at: &str) -> Result<()> {
+                match self {
+                    $( $(#[$cfg])* ModelProps::$variant(p) => $law::validate(p, at), )*
+                }
+            }
         }
-    }
-    /// Validates the properties.
-    pub fn validate(&self, at: &str) -> Result<()> {
-        match self {
-            ModelProps::Linear(p) => Linear::validate(p, at),
-            ModelProps::Hill(p) => Hill::validate(p, at),
-            ModelProps::LinearPbond(p) => LinearPbond::validate(p, at),
-        }
-    }
+    };
 }
+crate::contact_model_list!(__model_props!());
 
 /// One row of the contact-model assignment table: contacts between balls of group `between[0]`
 /// and balls (or walls) of group `between[1]` get model `props`. `"*"` matches any group.

@@ -287,6 +287,10 @@ impl ContactLaw for LinearPbond {
         s.bond == BondState::Bonded
     }
 
+    fn bonded(s: &LinearPbondState) -> bool {
+        s.bond == BondState::Bonded
+    }
+
     fn active(s: &LinearPbondState) -> bool {
         s.bond == BondState::Bonded || s.linear.gap < 0.0
     }
@@ -406,6 +410,14 @@ impl ContactLaw for LinearPbond {
             mt_b: b[12],
             mb_b: Vec3::new(b[13], b[14], b[15]),
         }
+    }
+}
+
+/// The scalar kernels; a bonded contact's overlap is not checked (grid balls overlap by
+/// construction).
+impl crate::contact::ContactKernel for LinearPbond {
+    fn check_overlap(s: &LinearPbondState) -> bool {
+        s.bond != BondState::Bonded
     }
 }
 

@@ -189,11 +189,12 @@ impl Model {
         name: &str,
         value: f64,
     ) -> Result<usize> {
-        if !["linear", "hill", "linear_pbond"].contains(&model) {
+        let known = ModelProps::names();
+        if !known.contains(&model) {
             return Err(Error::NotFound {
                 kind: "contact model",
                 name: model.into(),
-                hint: " (known: linear, hill, linear_pbond)".into(),
+                hint: format!(" (known: {})", known.join(", ")),
             });
         }
         // Each side: `None` = any group (`"*"`), else the group number.

@@ -207,10 +207,6 @@ impl Model {
     }
 }
 
-pub(super) fn is_bond<L: ContactLaw>(s: &L::State) -> bool {
-    L::NAME == LinearPbond::NAME && L::persistent(s)
-}
-
 fn resort<L: ContactLaw>(a: &mut ContactArray<L>, bb: bool) {
     let mut idx: Vec<usize> = (0..a.len()).collect();
     if bb {

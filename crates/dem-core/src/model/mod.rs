@@ -25,7 +25,7 @@ use crate::contact::{
     self, BALL_CHUNK, CHUNK, ContactArray, ContactOut, Contacts, Csr, StiffRow, WallAcc, sort_key,
 };
 use crate::contact_model::{
-    AssignmentTable, ContactLaw, Hill, LinearPbond, LinearPbondProps, ModelProps, PairInfo,
+    AssignmentTable, ContactLaw, LinearPbond, LinearPbondProps, ModelProps, PairInfo,
 };
 use crate::detect;
 use crate::energy::Energies;

@@ -1,8 +1,8 @@
 //! The contact-model assignment table and the routes it compiles to (group pair → model row), and the
 //! routing of new ball-ball and ball-wall pairs into the contact arrays.
 
-use super::lifecycle::is_bond;
 use super::*;
+use crate::contact::NewContacts;
 
 impl Model {
     // ------------------------------------------------------------------ assignment table
@@ -33,7 +33,7 @@ impl Model {
     /// history is lost), like PFC's `cmat apply`.
     pub fn apply_assignments(&mut self) {
         for_each_contact_array!(self.contacts, |a, _bb, L| {
-            let keep: Vec<bool> = a.state.iter().map(is_bond::<L>).collect();
+            let keep: Vec<bool> = a.state.iter().map(L::bonded).collect();
             a.retain_index(|r| keep[r]);
         });
         self.after_contacts_changed();
@@ -81,44 +81,6 @@ impl Model {
             m1: self.balls.mass[i],
             m2: f64::INFINITY,
             wall: true,
-        }
-    }
-}
-
-type NewList<L> = Vec<((u32, u32), u32, <L as ContactLaw>::State)>;
-
-/// Contacts about to be added, one list per model.
-#[derive(Default)]
-pub(super) struct NewContacts {
-    lin: NewList<crate::contact_model::Linear>,
-    hill: NewList<Hill>,
-    pb: NewList<LinearPbond>,
-}
-
-impl NewContacts {
-    fn push(&mut self, props: &ModelProps, key: (u32, u32), row: u32, pair: &PairInfo) {
-        match props {
-            ModelProps::Linear(p) => {
-                self.lin
-                    .push((key, row, crate::contact_model::Linear::new_state(p, pair)))
-            }
-            ModelProps::Hill(p) => self.hill.push((key, row, Hill::new_state(p, pair))),
-            ModelProps::LinearPbond(p) => self.pb.push((key, row, LinearPbond::new_state(p, pair))),
-        }
-    }
-    pub(super) fn len(&self) -> usize {
-        self.lin.len() + self.hill.len() + self.pb.len()
-    }
-    /// Merges the lists into the ball-ball (`bb`) or ball-wall arrays.
-    pub(super) fn merge_into(self, c: &mut Contacts, bb: bool) {
-        if bb {
-            c.linear_bb.merge(self.lin, true);
-            c.hill_bb.merge(self.hill, true);
-            c.pbond_bb.merge(self.pb, true);
-        } else {
-            c.linear_bw.merge(self.lin, false);
-            c.hill_bw.merge(self.hill, false);
-            c.pbond_bw.merge(self.pb, false);
         }
     }
 }

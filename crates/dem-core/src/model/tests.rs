@@ -91,3 +91,69 @@ fn four_wide_runs_give_the_scalar_bits() {
     assert!(a_mid == b_mid, "dry stage differs");
     assert!(a_end == b_end, "wet stage differs");
 }
+
+/// The test-only `Spring` model (`contact_model/spring.rs`, one line in `contact_model_list!`)
+/// runs through everything that lists the models: routing by the assignment table, the force pass
+/// (ball-ball and ball-wall), the contact table, the time-step estimate, per-contact properties by
+/// model name, strain energy and a checkpoint that restarts bitwise.
+#[test]
+fn a_model_added_in_one_line_runs_everywhere() {
+    use crate::contact_model::SpringProps;
+    use crate::{BallSpec, Wall};
+    let (r, delta, k) = (0.01, 1e-4, 2.0e5);
+    let mut m = Model::new(SimParams::default()).unwrap();
+    let spec = |x: f64| BallSpec {
+        position: [x, 0.0, r - delta],
+        radius: r,
+        density: 2650.0,
+        group: "grain".into(),
+        velocity: [0.0; 3],
+        spin: [0.0; 3],
+    };
+    let ids = m.add_balls(&[spec(0.0), spec(2.0 * r - delta)]).unwrap();
+    m.add_wall(Wall::plane("floor", [0.0, 0.0, 0.0], [0.0, 0.0, 1.0]))
+        .unwrap();
+    let spring = |stiffness| ModelProps::Spring(SpringProps { stiffness });
+    m.set_contact_model("grain", "grain", spring(k)).unwrap();
+    m.set_contact_model("grain", "wall", spring(2.0 * k))
+        .unwrap();
+    m.cycle(1).unwrap();
+
+    let c = m.contacts();
+    assert_eq!((c.spring_bb.len(), c.spring_bw.len()), (1, 2));
+    let t = m.contact_table();
+    assert_eq!(t.model, ["spring"; 3]);
+    // Ball-ball: end 2 is pushed along +x by −k g (g < 0, the gap); each ball-wall contact
+    // pushes the ball up by −2k g (the force on end 2, the wall, is downwards).
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-30);
+    assert!(t.gap.iter().all(|&g| g < 0.0 && g > -delta), "{:?}", t.gap);
+    assert!(close(t.force[0][0], -k * t.gap[0]), "{:?}", t.force[0]);
+    for w in 1..3 {
+        assert!(close(t.force[w][2], 2.0 * k * t.gap[w]), "{:?}", t.force[w]);
+    }
+    // The time-step estimate reads the spring's stiffness: each ball has k along x and 2k along
+    // z, so the limit is √(m / 2k).
+    let mass = m.balls().mass[0];
+    let (limit, _) = m.stable_time_step();
+    assert!(close(limit, (mass / (2.0 * k)).sqrt()), "{limit}");
+    let energy: f64 = (0..3)
+        .map(|c| 0.5 * k * if c == 0 { 1.0 } else { 2.0 } * t.gap[c] * t.gap[c])
+        .sum();
+    assert!(close(m.strain_energy(), energy), "{}", m.strain_energy());
+    assert_eq!(m.set_contact_property("spring", None, "kn", k).unwrap(), 3);
+
+    // A checkpoint keeps the spring contacts; both runs then give the same bits.
+    let path = std::env::temp_dir().join(format!("pavegrid-spring-{}.h5", std::process::id()));
+    m.save(&path).unwrap();
+    let mut back = Model::load(&path).unwrap();
+    std::fs::remove_file(&path).ok();
+    assert_eq!(back.contacts().spring_bw.len(), 2);
+    m.cycle(50).unwrap();
+    back.cycle(50).unwrap();
+    assert_eq!(bits(&m), bits(&back));
+    assert!(
+        m.balls().pos[1][0] > 2.0 * r - delta,
+        "the pair did not push apart"
+    );
+    let _ = ids;
+}

@@ -2,6 +2,7 @@
 //! √(m/k), and the checks of a fixed step.
 
 use super::*;
+use crate::contact::ContactKernel;
 
 impl Model {
     /// Per-ball diagonal stiffnesses (translational, rotational) from the current contact states.
@@ -9,6 +10,7 @@ impl Model {
     /// Each contact's stiffness row is evaluated once, in a pass over the contact arrays in
     /// memory order, into a scratch buffer kept by the model; each ball then sums its rows in its
     /// CSR order (the same order, so the same bits, as evaluating each contact once per end).
+    #[allow(unused_assignments)] // the last array of `for_each_contact_array!` advances offsets nobody reads
     fn ball_stiffness(&mut self) -> (Vec<Vec3>, Vec<Vec3>) {
         let mut rows = std::mem::take(&mut self.stiff_rows);
         let n = self.balls.len();
@@ -16,48 +18,28 @@ impl Model {
         // Every row is overwritten below, so only a grown buffer is initialised.
         rows.resize(c.len(), StiffRow::default());
         let (balls, walls) = (&self.balls, &self.walls);
-        {
-            let (lin_bb, rest) = rows.split_at_mut(c.linear_bb.len());
-            let (hill_bb, rest) = rest.split_at_mut(c.hill_bb.len());
-            let (pbond_bb, rest) = rest.split_at_mut(c.pbond_bb.len());
-            let (lin_bw, rest) = rest.split_at_mut(c.linear_bw.len());
-            let (hill_bw, pbond_bw) = rest.split_at_mut(c.hill_bw.len());
-            fn fill(rows: &mut [StiffRow], f: impl Fn(usize) -> StiffRow + Sync) {
-                rows.par_chunks_mut(CHUNK).enumerate().for_each(|(ci, rs)| {
-                    for (k, r) in rs.iter_mut().enumerate() {
-                        *r = f(ci * CHUNK + k);
-                    }
-                });
-            }
-            fill(lin_bb, |k| {
-                contact::stiffness_row_bb(&c.linear_bb, balls, k)
-            });
-            hill_bb
-                .par_chunks_mut(CHUNK)
-                .enumerate()
-                .for_each(|(ci, rs)| {
-                    let r = ci * CHUNK..ci * CHUNK + rs.len();
-                    crate::contact_model::hill_kernel::hill_rows_bb(
-                        &c.hill_bb.keys[r.clone()],
-                        &c.hill_bb.state[r],
+        // Each array's rows, in the arrays' fixed order (the order `Csr::build` numbers them).
+        let mut rest: &mut [StiffRow] = &mut rows;
+        for_each_contact_array_ref!(c, |a, bb, L| {
+            let (rs, tail) = std::mem::take(&mut rest).split_at_mut(a.len());
+            rest = tail;
+            rs.par_chunks_mut(CHUNK).enumerate().for_each(|(ci, rs)| {
+                let r = ci * CHUNK..ci * CHUNK + rs.len();
+                if bb {
+                    L::rows_bb(
+                        &a.keys[r.clone()],
+                        &a.state[r],
                         &balls.pos,
                         &balls.radius,
                         rs,
                     );
-                });
-            fill(pbond_bb, |k| {
-                contact::stiffness_row_bb(&c.pbond_bb, balls, k)
+                } else {
+                    for (k, row) in r.zip(rs.iter_mut()) {
+                        *row = contact::stiffness_row_bw(a, balls, walls, k);
+                    }
+                }
             });
-            fill(lin_bw, |k| {
-                contact::stiffness_row_bw(&c.linear_bw, balls, walls, k)
-            });
-            fill(hill_bw, |k| {
-                contact::stiffness_row_bw(&c.hill_bw, balls, walls, k)
-            });
-            fill(pbond_bw, |k| {
-                contact::stiffness_row_bw(&c.pbond_bw, balls, walls, k)
-            });
-        }
+        });
         let mut kt = vec![Vec3::zeros(); n];
         let mut kr = vec![Vec3::zeros(); n];
         let csr = &self.csr;
