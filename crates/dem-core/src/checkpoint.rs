@@ -455,7 +455,7 @@ fn write_array<L: ContactLaw>(
     g.new_dataset_builder()
         .with_data(&a.entry)
         .create("entry")?;
-    let nf = L::STATE_FIELDS.len();
+    let nf = L::COLUMNS.len();
     let mut flat = Vec::with_capacity(m * nf);
     for s in &a.state {
         L::pack(s, &mut flat);
@@ -463,9 +463,9 @@ fn write_array<L: ContactLaw>(
     let st = ndarray::Array2::from_shape_vec((m, nf), flat)
         .map_err(|e| hdf5::Error::from(e.to_string()))?;
     let ds = g.new_dataset_builder().with_data(&st).create("state")?;
-    let fields: Vec<VarLenUnicode> = L::STATE_FIELDS
+    let fields: Vec<VarLenUnicode> = L::COLUMNS
         .iter()
-        .filter_map(|s| s.parse().ok())
+        .filter_map(|c| c.name.parse().ok())
         .collect();
     ds.new_attr_builder().with_data(&fields).create("fields")?;
     let mut o = ndarray::Array2::<f64>::zeros((m, 9));
@@ -499,7 +499,7 @@ fn read_array<L: ContactLaw>(cg: &hdf5::Group, name: &str, path: &Path) -> Resul
         .and_then(|d| d.read_2d::<f64>())
         .map_err(&e)?;
     let m = keys.nrows();
-    let nf = L::STATE_FIELDS.len();
+    let nf = L::COLUMNS.len();
     if entry.len() != m
         || st.nrows() != m
         || o.nrows() != m

@@ -10,16 +10,20 @@
 //! footnote 10) the wall is a half-space: R2 → ∞, m2 → ∞, and the wall's E and ν default to the
 //! grain's.
 
-use super::{ContactLaw, Kinematics, LawOut, PairInfo, Stiffness, coulomb_slider, dashpot_factor};
+use super::{
+    Column, ColumnValue, ContactLaw, Kinematics, LawOut, PairInfo, Stiffness, column_value,
+    columns, coulomb_slider, dashpot_factor,
+};
 use crate::error::{Error, Result, check_non_negative, check_poisson, check_positive, check_range};
 use crate::math::{Vec3, dot3, rotate_into_plane};
 use serde::{Deserialize, Serialize};
 
 /// Moisture state M of a hill contact (Table 4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[repr(u8)]
 pub enum Moisture {
     /// M = 0: dry.
+    #[default]
     Dry = 0,
     /// M = 1: dry, the liquid bridge has ruptured.
     Ruptured = 1,
@@ -27,8 +31,12 @@ pub enum Moisture {
     Wet = 2,
 }
 
-impl Moisture {
-    fn from_f64(v: f64) -> Self {
+/// A checkpoint column holds M as its code.
+impl ColumnValue for Moisture {
+    fn to_column(self) -> f64 {
+        self as u8 as f64
+    }
+    fn from_column(v: f64) -> Self {
         match v as u8 {
             2 => Moisture::Wet,
             1 => Moisture::Ruptured,
@@ -115,7 +123,7 @@ impl HillProps {
 }
 
 /// Per-contact state of the hill model (Table 4).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct HillState {
     /// k̃_n, normal stiffness coefficient (N·m^-3/2).
     pub kn_coef: f64,
@@ -199,28 +207,17 @@ impl HillState {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Hill;
 
-const FIELDS: &[&str] = &[
-    "kn_coef",
-    "ks_coef",
-    "eta_n",
-    "eta_s",
-    "friction",
-    "damping_constant",
-    "suction",
-    "m_e",
-    "r_o",
-    "moisture",
-    "overlap",
-    "fs_h_x",
-    "fs_h_y",
-    "fs_h_z",
+/// The hill state's columns.
+const COLUMNS: &[Column<HillState>] = columns![HillState;
+    kn_coef, ks_coef, eta_n, eta_s, friction, damping_constant, suction, m_e, r_o, moisture, overlap,
+    "fs_h_x" => fs_h.x, "fs_h_y" => fs_h.y, "fs_h_z" => fs_h.z,
 ];
 
 impl ContactLaw for Hill {
     const NAME: &'static str = "hill";
     type Props = HillProps;
     type State = HillState;
-    const STATE_FIELDS: &'static [&'static str] = FIELDS;
+    const COLUMNS: &'static [Column<HillState>] = COLUMNS;
 
     fn validate(p: &HillProps, at: &str) -> Result<()> {
         check_positive(&format!("{at}.young_modulus"), p.young_modulus)?;
@@ -415,21 +412,10 @@ impl ContactLaw for Hill {
     }
 
     fn property(s: &HillState, name: &str) -> Option<f64> {
-        Some(match name {
-            "kn_coef" => s.kn_coef,
-            "ks_coef" => s.ks_coef,
-            "eta_n" => s.eta_n,
-            "eta_s" => s.eta_s,
-            "friction" => s.friction,
-            "damping_constant" => s.damping_constant,
-            "suction" => s.suction,
-            "overlap" => s.overlap,
-            "moisture" => s.moisture as u8 as f64,
-            "moisture_force" => s.moisture_force(),
-            "m_e" => s.m_e,
-            "r_o" => s.r_o,
-            _ => return None,
-        })
+        match name {
+            "moisture_force" => Some(s.moisture_force()),
+            _ => column_value::<Hill>(s, name),
+        }
     }
 
     fn derived(s: &HillState, name: &str, force: &Vec3, n: &Vec3) -> Option<f64> {
@@ -439,42 +425,6 @@ impl ContactLaw for Hill {
             "normal_force" => Some(-fnc - s.moisture_force()),
             "shear_force" => Some((force - n * fnc).norm()),
             _ => None,
-        }
-    }
-
-    fn pack(s: &HillState, o: &mut Vec<f64>) {
-        o.extend_from_slice(&[
-            s.kn_coef,
-            s.ks_coef,
-            s.eta_n,
-            s.eta_s,
-            s.friction,
-            s.damping_constant,
-            s.suction,
-            s.m_e,
-            s.r_o,
-            s.moisture as u8 as f64,
-            s.overlap,
-            s.fs_h.x,
-            s.fs_h.y,
-            s.fs_h.z,
-        ]);
-    }
-
-    fn unpack(v: &[f64]) -> HillState {
-        HillState {
-            kn_coef: v[0],
-            ks_coef: v[1],
-            eta_n: v[2],
-            eta_s: v[3],
-            friction: v[4],
-            damping_constant: v[5],
-            suction: v[6],
-            m_e: v[7],
-            r_o: v[8],
-            moisture: Moisture::from_f64(v[9]),
-            overlap: v[10],
-            fs_h: Vec3::new(v[11], v[12], v[13]),
         }
     }
 }

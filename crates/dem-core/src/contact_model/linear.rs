@@ -54,7 +54,7 @@ impl LinearProps {
 }
 
 /// Per-contact state of the linear model.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct LinearState {
     /// k_n (N/m).
     pub kn: f64,
@@ -214,91 +214,52 @@ impl Linear {
         Ok(true)
     }
 
+    /// A property of the linear part: the derived forces, else a column of [`LINEAR_COLUMNS`].
     pub(crate) fn linear_property(s: &LinearState, name: &str) -> Option<f64> {
-        Some(match name {
-            "kn" => s.kn,
-            "ks" => s.ks,
-            "friction" => s.friction,
-            "normal_damping" => s.normal_damping,
-            "shear_damping" => s.shear_damping,
-            "normal_force" => s.fn_l + s.fn_d,
-            "linear_normal_force" => s.fn_l,
-            "shear_force" => (s.fs_l + s.fs_d).norm(),
-            "gap" => s.gap,
-            _ => return None,
-        })
-    }
-
-    pub(crate) fn pack_linear(s: &LinearState, o: &mut Vec<f64>) {
-        o.extend_from_slice(&[
-            s.kn,
-            s.ks,
-            s.friction,
-            s.normal_damping,
-            s.shear_damping,
-            s.m_c,
-            s.fn_l,
-            s.fs_l.x,
-            s.fs_l.y,
-            s.fs_l.z,
-            s.fn_d,
-            s.fs_d.x,
-            s.fs_d.y,
-            s.fs_d.z,
-            s.gap,
-        ]);
-    }
-
-    pub(crate) fn unpack_linear(v: &[f64]) -> LinearState {
-        LinearState {
-            kn: v[0],
-            ks: v[1],
-            friction: v[2],
-            normal_damping: v[3],
-            shear_damping: v[4],
-            m_c: v[5],
-            fn_l: v[6],
-            fs_l: Vec3::new(v[7], v[8], v[9]),
-            fn_d: v[10],
-            fs_d: Vec3::new(v[11], v[12], v[13]),
-            gap: v[14],
+        match name {
+            "normal_force" => Some(s.fn_l + s.fn_d),
+            "linear_normal_force" => Some(s.fn_l),
+            "shear_force" => Some((s.fs_l + s.fs_d).norm()),
+            _ => super::column_value::<Linear>(s, name),
         }
     }
 }
 
-/// The checkpoint columns of the linear state, followed by `$extra` (the linear parallel-bond
-/// state is the linear state plus the bond's): one list for both models.
-macro_rules! linear_fields {
-    ($($extra:literal),* $(,)?) => {
-        &[
-            "kn",
-            "ks",
-            "friction",
-            "normal_damping",
-            "shear_damping",
-            "m_c",
-            "fn_l",
-            "fs_l_x",
-            "fs_l_y",
-            "fs_l_z",
-            "fn_d",
-            "fs_d_x",
-            "fs_d_y",
-            "fs_d_z",
-            "gap",
-            $($extra),*
+/// The columns of the linear state, read through the path `$($pre).*` of a state that holds it
+/// (the linear parallel-bond state's `linear`), followed by `$extra` (more `columns!` entries):
+/// the one list of the linear state's fields, for both models.
+macro_rules! linear_columns {
+    ($S:ty; $($pre:ident .)*; $($extra:tt)*) => {
+        $crate::contact_model::columns![$S;
+            "kn" => $($pre .)* kn,
+            "ks" => $($pre .)* ks,
+            "friction" => $($pre .)* friction,
+            "normal_damping" => $($pre .)* normal_damping,
+            "shear_damping" => $($pre .)* shear_damping,
+            "m_c" => $($pre .)* m_c,
+            "fn_l" => $($pre .)* fn_l,
+            "fs_l_x" => $($pre .)* fs_l.x,
+            "fs_l_y" => $($pre .)* fs_l.y,
+            "fs_l_z" => $($pre .)* fs_l.z,
+            "fn_d" => $($pre .)* fn_d,
+            "fs_d_x" => $($pre .)* fs_d.x,
+            "fs_d_y" => $($pre .)* fs_d.y,
+            "fs_d_z" => $($pre .)* fs_d.z,
+            "gap" => $($pre .)* gap,
+            $($extra)*
         ]
     };
 }
-pub(crate) use linear_fields;
+pub(crate) use linear_columns;
 
-pub(crate) const LINEAR_FIELDS: &[&str] = linear_fields!();
+/// The linear state's columns.
+pub(crate) const LINEAR_COLUMNS: &[super::Column<LinearState>] = linear_columns!(LinearState;;);
 
 impl ContactLaw for Linear {
     const NAME: &'static str = "linear";
     type Props = LinearProps;
     type State = LinearState;
-    const STATE_FIELDS: &'static [&'static str] = LINEAR_FIELDS;
+    const COLUMNS: &'static [super::Column<LinearState>] = LINEAR_COLUMNS;
 
     fn validate(p: &LinearProps, at: &str) -> Result<()> {
         Self::validate_parts(p, at)
@@ -339,12 +300,6 @@ impl ContactLaw for Linear {
     }
     fn property(s: &LinearState, name: &str) -> Option<f64> {
         Self::linear_property(s, name)
-    }
-    fn pack(s: &LinearState, o: &mut Vec<f64>) {
-        Self::pack_linear(s, o)
-    }
-    fn unpack(v: &[f64]) -> LinearState {
-        Self::unpack_linear(v)
     }
 }
 

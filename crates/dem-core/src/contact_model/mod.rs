@@ -8,7 +8,8 @@
 //!
 //! ## Adding a contact model
 //! One file and one line: the file (here, beside `linear.rs`) defines the law type, its
-//! properties and its per-contact state, implements [`ContactLaw`] and the force pass's
+//! properties and its per-contact state, implements [`ContactLaw`] (the state's fields listed once
+//! as its `COLUMNS`, from which checkpoints and property reads are served) and the force pass's
 //! `ContactKernel` (an empty `impl` takes the scalar kernels), and declares itself with a `mod` line
 //! above; the one line goes into [`crate::contact_model_list!`]. Everything that lists the models
 //! is generated from that list: the [`ModelProps`] variant (its TOML name is the variant in
@@ -176,10 +177,13 @@ pub trait ContactLaw: Send + Sync + 'static {
     const NAME: &'static str;
     /// Assignment-table properties (serde).
     type Props: Clone + std::fmt::Debug + PartialEq + Send + Sync;
-    /// Per-contact parameters and history.
-    type State: Copy + Clone + std::fmt::Debug + Send + Sync;
-    /// Names of the `f64` slots of a packed state (checkpoint column names).
-    const STATE_FIELDS: &'static [&'static str];
+    /// Per-contact parameters and history (`Default`: the blank state [`ContactLaw::unpack`]
+    /// fills column by column).
+    type State: Copy + Clone + std::fmt::Debug + Default + Send + Sync;
+    /// The state's fields, listed once as `f64` columns (checkpoint names, readers, writers):
+    /// [`ContactLaw::pack`], [`ContactLaw::unpack`] and the default [`ContactLaw::property`] all
+    /// read this list. Made with `columns!`.
+    const COLUMNS: &'static [Column<Self::State>];
 
     /// Validates properties; `at` names the table entry in messages.
     fn validate(props: &Self::Props, at: &str) -> Result<()>;
@@ -210,19 +214,84 @@ pub trait ContactLaw: Send + Sync + 'static {
     fn strain_energy(s: &Self::State) -> f64;
     /// Sets a modifiable property of an existing contact by name.
     fn set_property(s: &mut Self::State, name: &str, value: f64) -> Result<()>;
-    /// Reads a property or state variable of a contact by name.
-    fn property(s: &Self::State, name: &str) -> Option<f64>;
+    /// Reads a property or state variable of a contact by name. The default reads the column of
+    /// that name; a model adds its derived quantities and aliases in front.
+    fn property(s: &Self::State, name: &str) -> Option<f64> {
+        column_value::<Self>(s, name)
+    }
     /// A quantity derived from the state and the contact force on end 2 (`force`) with normal
     /// `n` (e.g. the hill model's surface normal force, which it does not store); `None`: ask
     /// [`ContactLaw::property`].
     fn derived(_s: &Self::State, _name: &str, _force: &Vec3, _n: &Vec3) -> Option<f64> {
         None
     }
-    /// Packs the state into `STATE_FIELDS.len()` numbers (exactly: restarts are bitwise).
-    fn pack(s: &Self::State, out: &mut Vec<f64>);
+    /// Packs the state into `COLUMNS.len()` numbers (exactly: restarts are bitwise).
+    fn pack(s: &Self::State, out: &mut Vec<f64>) {
+        out.extend(Self::COLUMNS.iter().map(|c| (c.get)(s)));
+    }
     /// Unpacks a state written by [`ContactLaw::pack`].
-    fn unpack(v: &[f64]) -> Self::State;
+    fn unpack(v: &[f64]) -> Self::State {
+        let mut s = Self::State::default();
+        for (c, &x) in Self::COLUMNS.iter().zip(v) {
+            (c.set)(&mut s, x);
+        }
+        s
+    }
 }
+
+/// One `f64` column of a packed per-contact state: its name in checkpoints and messages, and how
+/// to read it from and write it into a state (exactly, so restarts are bitwise).
+pub struct Column<S: 'static> {
+    /// Name (checkpoint column, property name).
+    pub name: &'static str,
+    /// Reads the column.
+    pub get: fn(&S) -> f64,
+    /// Writes the column.
+    pub set: fn(&mut S, f64),
+}
+
+/// The column `name` of state `s` of model `L`, if it has one.
+pub fn column_value<L: ContactLaw + ?Sized>(s: &L::State, name: &str) -> Option<f64> {
+    L::COLUMNS
+        .iter()
+        .find(|c| c.name == name)
+        .map(|c| (c.get)(s))
+}
+
+/// A field type a state column can hold: `f64` itself, or an enum stored as its code.
+pub(crate) trait ColumnValue: Copy {
+    fn to_column(self) -> f64;
+    fn from_column(v: f64) -> Self;
+}
+
+impl ColumnValue for f64 {
+    #[inline(always)]
+    fn to_column(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn from_column(v: f64) -> Self {
+        v
+    }
+}
+
+/// A state's columns, listed once: `columns![State; "name" => field.path, plain_field, …]` (a
+/// plain field is named after itself). Each entry reads and writes its field through
+/// `ColumnValue`.
+macro_rules! columns {
+    (@name $name:literal ; $($f:ident).+) => { $name };
+    (@name ; $f:ident) => { stringify!($f) };
+    ($S:ty; $( $($name:literal =>)? $($f:ident).+ ),* $(,)?) => {
+        &[ $(
+            $crate::contact_model::Column::<$S> {
+                name: $crate::contact_model::columns!(@name $($name)? ; $($f).+),
+                get: |s: &$S| $crate::contact_model::ColumnValue::to_column(s.$($f).+),
+                set: |s: &mut $S, v: f64| s.$($f).+ = $crate::contact_model::ColumnValue::from_column(v),
+            },
+        )* ]
+    };
+}
+pub(crate) use columns;
 
 /// Generates [`ModelProps`] from [`crate::contact_model_list!`].
 #[macro_export]

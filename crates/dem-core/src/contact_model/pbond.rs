@@ -9,7 +9,9 @@
 //! or infinite (the default, as the geogrid uses). The linear part may have zero stiffness.
 
 use super::linear::{Linear, LinearState};
-use super::{ContactLaw, Kinematics, LawOut, PairInfo, Stiffness};
+use super::{
+    Column, ColumnValue, ContactLaw, Kinematics, LawOut, PairInfo, Stiffness, column_value,
+};
 use crate::error::{Error, Result, check_non_negative, check_positive, check_range};
 use crate::math::{Vec3, rotate_into_plane};
 use serde::{Deserialize, Serialize};
@@ -73,9 +75,10 @@ impl LinearPbondProps {
 }
 
 /// How a bond broke.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum BondState {
     /// No bond (never bonded).
+    #[default]
     None = 0,
     /// Intact.
     Bonded = 1,
@@ -85,8 +88,23 @@ pub enum BondState {
     BrokenShear = 3,
 }
 
+/// A checkpoint column holds the bond state as its code.
+impl ColumnValue for BondState {
+    fn to_column(self) -> f64 {
+        self as u8 as f64
+    }
+    fn from_column(v: f64) -> Self {
+        match v as u8 {
+            1 => BondState::Bonded,
+            2 => BondState::BrokenTension,
+            3 => BondState::BrokenShear,
+            _ => BondState::None,
+        }
+    }
+}
+
 /// Per-contact state of the linear parallel-bond model.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct LinearPbondState {
     /// The linear part.
     pub linear: LinearState,
@@ -159,23 +177,24 @@ impl ContactLaw for LinearPbond {
     const NAME: &'static str = "linear_pbond";
     type Props = LinearPbondProps;
     type State = LinearPbondState;
-    const STATE_FIELDS: &'static [&'static str] = super::linear::linear_fields!(
-        "bond",
-        "radius",
-        "pb_kn",
-        "pb_ks",
-        "tensile_strength",
-        "cohesion",
-        "tan_phi",
-        "moment_contribution",
-        "fn_b",
-        "fs_b_x",
-        "fs_b_y",
-        "fs_b_z",
-        "mt_b",
-        "mb_b_x",
-        "mb_b_y",
-        "mb_b_z",
+    const COLUMNS: &'static [Column<LinearPbondState>] = super::linear::linear_columns!(
+        LinearPbondState; linear.;
+        bond,
+        radius,
+        "pb_kn" => kn,
+        "pb_ks" => ks,
+        tensile_strength,
+        cohesion,
+        tan_phi,
+        moment_contribution,
+        fn_b,
+        "fs_b_x" => fs_b.x,
+        "fs_b_y" => fs_b.y,
+        "fs_b_z" => fs_b.z,
+        mt_b,
+        "mb_b_x" => mb_b.x,
+        "mb_b_y" => mb_b.y,
+        "mb_b_z" => mb_b.z,
     );
 
     fn validate(p: &LinearPbondProps, at: &str) -> Result<()> {
@@ -361,55 +380,8 @@ impl ContactLaw for LinearPbond {
             "pb_twist_moment" => s.mt_b,
             "pb_bend_moment" => s.mb_b.norm(),
             "pb_strain_energy" => s.bond_energy(),
-            _ => return None,
+            _ => return column_value::<LinearPbond>(s, name),
         })
-    }
-
-    fn pack(s: &LinearPbondState, o: &mut Vec<f64>) {
-        Linear::pack_linear(&s.linear, o);
-        o.extend_from_slice(&[
-            s.bond as u8 as f64,
-            s.radius,
-            s.kn,
-            s.ks,
-            s.tensile_strength,
-            s.cohesion,
-            s.tan_phi,
-            s.moment_contribution,
-            s.fn_b,
-            s.fs_b.x,
-            s.fs_b.y,
-            s.fs_b.z,
-            s.mt_b,
-            s.mb_b.x,
-            s.mb_b.y,
-            s.mb_b.z,
-        ]);
-    }
-
-    fn unpack(v: &[f64]) -> LinearPbondState {
-        let n = super::linear::LINEAR_FIELDS.len();
-        let b = &v[n..];
-        LinearPbondState {
-            linear: Linear::unpack_linear(&v[..n]),
-            bond: match b[0] as u8 {
-                1 => BondState::Bonded,
-                2 => BondState::BrokenTension,
-                3 => BondState::BrokenShear,
-                _ => BondState::None,
-            },
-            radius: b[1],
-            kn: b[2],
-            ks: b[3],
-            tensile_strength: b[4],
-            cohesion: b[5],
-            tan_phi: b[6],
-            moment_contribution: b[7],
-            fn_b: b[8],
-            fs_b: Vec3::new(b[9], b[10], b[11]),
-            mt_b: b[12],
-            mb_b: Vec3::new(b[13], b[14], b[15]),
-        }
     }
 }
 
@@ -424,40 +396,58 @@ impl crate::contact::ContactKernel for LinearPbond {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contact_model::linear::LINEAR_FIELDS;
-    const BOND_FIELDS: &[&str] = &[
-        "bond",
-        "radius",
-        "pb_kn",
-        "pb_ks",
-        "tensile_strength",
-        "cohesion",
-        "tan_phi",
-        "moment_contribution",
-        "fn_b",
-        "fs_b_x",
-        "fs_b_y",
-        "fs_b_z",
-        "mt_b",
-        "mb_b_x",
-        "mb_b_y",
-        "mb_b_z",
-    ];
+    use crate::contact_model::{Hill, HillState, Moisture};
 
-    /// All state columns of the linear parallel-bond model: the linear part, then the bond.
-    static PBOND_FIELDS: std::sync::LazyLock<Vec<&'static str>> = std::sync::LazyLock::new(|| {
-        LINEAR_FIELDS
-            .iter()
-            .chain(BOND_FIELDS.iter())
-            .copied()
-            .collect()
-    });
+    /// The checkpoint column names are the file format: pinned here, so that a change to a
+    /// state's column list that renames or reorders a column fails loudly.
+    #[test]
+    fn checkpoint_columns_are_the_formats() {
+        fn names<S>(c: &[Column<S>]) -> String {
+            c.iter().map(|c| c.name).collect::<Vec<_>>().join(" ")
+        }
+        let linear = "kn ks friction normal_damping shear_damping m_c fn_l fs_l_x fs_l_y fs_l_z \
+                      fn_d fs_d_x fs_d_y fs_d_z gap";
+        assert_eq!(names(Linear::COLUMNS), linear);
+        assert_eq!(
+            names(LinearPbond::COLUMNS),
+            format!(
+                "{linear} bond radius pb_kn pb_ks tensile_strength cohesion tan_phi \
+                 moment_contribution fn_b fs_b_x fs_b_y fs_b_z mt_b mb_b_x mb_b_y mb_b_z"
+            )
+        );
+        assert_eq!(
+            names(Hill::COLUMNS),
+            "kn_coef ks_coef eta_n eta_s friction damping_constant suction m_e r_o moisture \
+             overlap fs_h_x fs_h_y fs_h_z"
+        );
+    }
+
+    /// Packs, unpacks and packs again a state whose every column holds a distinct value (codes
+    /// for the enums): the same bits, and every field was written by some column.
+    fn round_trip<L: ContactLaw>(s: L::State) {
+        let mut a = Vec::new();
+        L::pack(&s, &mut a);
+        assert_eq!(a.len(), L::COLUMNS.len());
+        let back = L::unpack(&a);
+        let mut b = Vec::new();
+        L::pack(&back, &mut b);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a), bits(&b), "{}", L::NAME);
+        assert_eq!(format!("{s:?}"), format!("{back:?}"), "{}", L::NAME);
+    }
 
     #[test]
-    fn field_lists_agree() {
-        assert_eq!(PBOND_FIELDS.len(), LinearPbond::STATE_FIELDS.len());
-        for (a, b) in PBOND_FIELDS.iter().zip(LinearPbond::STATE_FIELDS) {
-            assert_eq!(a, b);
-        }
+    fn states_round_trip_through_their_columns() {
+        let fill = |cols: usize| (0..cols).map(|k| 0.1 + k as f64 * 1.37).collect::<Vec<_>>();
+        let mut v = fill(LinearPbond::COLUMNS.len());
+        v[15] = 2.0; // bond: broken in tension
+        round_trip::<LinearPbond>(LinearPbond::unpack(&v));
+        round_trip::<Linear>(Linear::unpack(&fill(Linear::COLUMNS.len())));
+        let mut h = fill(Hill::COLUMNS.len());
+        h[9] = 2.0; // wet
+        let hs: HillState = Hill::unpack(&h);
+        assert_eq!(hs.moisture, Moisture::Wet);
+        assert_eq!(hs.fs_h.z, h[13]);
+        round_trip::<Hill>(hs);
     }
 }

@@ -3,7 +3,7 @@
 //! line and one line in [`crate::contact_model_list!`]; `model::tests` runs it through detection,
 //! the force pass, the time-step estimate, contact tables and a checkpoint.
 
-use super::{ContactLaw, Kinematics, LawOut, PairInfo, Stiffness};
+use super::{Column, ContactLaw, Kinematics, LawOut, PairInfo, Stiffness, columns};
 use crate::error::{Error, Result, check_positive};
 use serde::{Deserialize, Serialize};
 
@@ -16,7 +16,7 @@ pub struct SpringProps {
 }
 
 /// Per-contact state of the test spring.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct SpringState {
     /// Normal stiffness (N/m).
     pub kn: f64,
@@ -32,7 +32,7 @@ impl ContactLaw for Spring {
     const NAME: &'static str = "spring";
     type Props = SpringProps;
     type State = SpringState;
-    const STATE_FIELDS: &'static [&'static str] = &["kn", "gap"];
+    const COLUMNS: &'static [Column<SpringState>] = columns![SpringState; kn, gap];
 
     fn validate(p: &SpringProps, at: &str) -> Result<()> {
         check_positive(&format!("{at}.stiffness"), p.stiffness)
@@ -78,22 +78,6 @@ impl ContactLaw for Spring {
                 name: name.into(),
                 hint: " (modifiable: kn)".into(),
             }),
-        }
-    }
-    fn property(s: &SpringState, name: &str) -> Option<f64> {
-        match name {
-            "kn" => Some(s.kn),
-            "gap" => Some(s.gap),
-            _ => None,
-        }
-    }
-    fn pack(s: &SpringState, out: &mut Vec<f64>) {
-        out.extend_from_slice(&[s.kn, s.gap]);
-    }
-    fn unpack(v: &[f64]) -> SpringState {
-        SpringState {
-            kn: v[0],
-            gap: v[1],
         }
     }
 }
