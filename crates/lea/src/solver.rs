@@ -318,6 +318,17 @@ pub(crate) fn evaluate(
             p.z,
         )?;
     }
+    // the load weights depend on a load only through its radius: the first load of each radius
+    let weight_row: Vec<usize> = loads
+        .iter()
+        .enumerate()
+        .map(|(k, l)| {
+            loads
+                .iter()
+                .position(|o| o.radius.to_bits() == l.radius.to_bits())
+                .unwrap_or(k)
+        })
+        .collect();
     let tables: Vec<(i32, KernelTable, Vec<Vec<f64>>)> = keys
         .par_iter()
         .map(|&key| {
@@ -334,10 +345,15 @@ pub(crate) fn evaluate(
             let r_osc = a_max * std::f64::consts::SQRT_2.powi(key);
             let grid = Grid::new(r_osc, m_cut, l_max, acc.nodes_per_panel);
             let table = KernelTable::build(&consts, s, grid, subtract_top);
-            // w·a·J1(m a) per load and node
+            // w·a·J1(m a) per node, for the first load of each radius (the rows `weight_row` names;
+            // the others stay empty: dual tyres of one radius need one row)
             let lw = loads
                 .iter()
-                .map(|l| {
+                .enumerate()
+                .map(|(k, l)| {
+                    if weight_row[k] != k {
+                        return Vec::new();
+                    }
                     table
                         .grid
                         .nodes
@@ -363,17 +379,6 @@ pub(crate) fn evaluate(
     let geo: Vec<(f64, f64, f64)> = points
         .iter()
         .flat_map(|p| loads.iter().map(move |l| geometry(p, l)))
-        .collect();
-    // the load weights depend on a load only through its radius: the first load of each radius
-    let weight_row: Vec<usize> = loads
-        .iter()
-        .enumerate()
-        .map(|(k, l)| {
-            loads
-                .iter()
-                .position(|o| o.radius.to_bits() == l.radius.to_bits())
-                .unwrap_or(k)
-        })
         .collect();
     let nl = loads.len();
     let mut group_index: BTreeMap<(i32, usize, u64, u64), usize> = BTreeMap::new();
