@@ -184,13 +184,58 @@ pub fn bessel_j0_j1(x: f64) -> (f64, f64) {
     }
     q0 *= inv;
     q1 *= inv;
-    let (s, c) = ax.sin_cos();
+    let (s, c) = sin_cos(ax);
     let r = std::f64::consts::FRAC_1_SQRT_2;
     // χ0 = x − π/4, χ1 = x − 3π/4
     let (c0, s0) = ((c + s) * r, (s - c) * r);
     let (c1, s1) = ((s - c) * r, -(s + c) * r);
     let amp = (2.0 / (std::f64::consts::PI * ax)).sqrt();
     (amp * (p0 * c0 - q0 * s0), sign1 * amp * (p1 * c1 - q1 * s1))
+}
+
+/// π/2 in three parts (Cody–Waite): the first two have 33 significant bits, so k·part is exact for k < 2²⁰,
+/// and their sum is π/2 to about 2⁻¹²⁰ (split from a 300-bit π with mpmath: c1 = ⌊2³² π/2⌋/2³², c2 the next
+/// 33 bits, c3 the rest rounded).
+const PIO2_1: f64 = f64::from_bits(0x3ff921fb54400000); // 1.5707963267341256
+const PIO2_2: f64 = f64::from_bits(0x3dd0b4611a600000); // 6.077100506303966e-11
+const PIO2_3: f64 = f64::from_bits(0x3ba3198a2e037073); // 2.0222662487959506e-21
+/// Below this, k = round(x·2/π) < 2²⁰ and the reduction is exact to the last part.
+const SIN_COS_REDUCED_BELOW: f64 = 1.0e6;
+
+/// sin x and cos x with one shared range reduction, for the Hankel expansion (x ≥ 25): x = k π/2 + r with
+/// |r| ≤ π/4, then the Taylor series of sin r (to r¹⁷) and cos r (to r¹⁸), whose first omitted terms are below
+/// 1e-19 on |r| ≤ π/4; within about an ulp of `f64::sin_cos` (tested). Beyond 1e6 it defers to `f64::sin_cos`.
+#[inline]
+pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() >= SIN_COS_REDUCED_BELOW {
+        return x.sin_cos();
+    }
+    let k = (x * std::f64::consts::FRAC_2_PI).round();
+    let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
+    let z = r * r;
+    // 1/n! for odd n = 3..17 and even n = 4..18, signs alternating
+    let sp = -1.0 / 6.0
+        + z * (1.0 / 120.0
+            + z * (-1.0 / 5040.0
+                + z * (1.0 / 362880.0
+                    + z * (-1.0 / 39916800.0
+                        + z * (1.0 / 6227020800.0
+                            + z * (-1.0 / 1307674368000.0 + z * (1.0 / 355687428096000.0)))))));
+    let cp = 1.0 / 24.0
+        + z * (-1.0 / 720.0
+            + z * (1.0 / 40320.0
+                + z * (-1.0 / 3628800.0
+                    + z * (1.0 / 479001600.0
+                        + z * (-1.0 / 87178291200.0
+                            + z * (1.0 / 20922789888000.0 + z * (-1.0 / 6402373705728000.0)))))));
+    let sr = r + r * z * sp;
+    let cr = 1.0 - 0.5 * z + z * z * cp;
+    match (k as i64) & 3 {
+        0 => (sr, cr),
+        1 => (cr, -sr),
+        2 => (-sr, -cr),
+        _ => (-cr, sr),
+    }
 }
 
 /// J0(x), J1(x) and J1(x)/x together (x ≥ 0), the last finite at x = 0 (limit 1/2).
@@ -505,6 +550,29 @@ mod tests {
         let b = bessel_j0_j1(BESSEL_ASYMPTOTIC_FROM + 1e-12);
         assert!((a.0 - b.0).abs() < 2e-15 + 2e-12 && (a.1 - b.1).abs() < 2e-15 + 2e-12);
         assert!((bessel_j1_over_x(1e-9) - 0.5).abs() < 1e-18);
+    }
+
+    #[test]
+    fn shared_reduction_sin_cos_matches_std() {
+        // within an ulp or so of 1 (the absolute accuracy the Hankel expansion needs), over the range it serves
+        let mut worst: f64 = 0.0;
+        let mut x: f64 = 25.0;
+        while x < 2.0e6 {
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            worst = worst.max((s - s0).abs()).max((c - c0).abs());
+            x = x * 1.000_03 + 0.001;
+        }
+        for k in 16..200_000 {
+            // near multiples of π/2, where the reduction cancels most
+            let x = k as f64 * std::f64::consts::FRAC_PI_2;
+            for d in [-1e-9, 0.0, 1e-9] {
+                let (s, c) = sin_cos(x + d);
+                let (s0, c0) = (x + d).sin_cos();
+                worst = worst.max((s - s0).abs()).max((c - c0).abs());
+            }
+        }
+        assert!(worst <= 2.3e-16, "worst abs difference {worst:e}");
     }
 
     #[test]
