@@ -13,27 +13,29 @@ use std::sync::OnceLock;
 
 /// Argument above which the Hankel asymptotic expansion is used.
 const BESSEL_ASYMPTOTIC_FROM: f64 = 25.0;
-/// Width of the Chebyshev intervals on [1, 25).
-const CHEB_WIDTH: f64 = 0.5;
-/// Chebyshev coefficients per interval (degree 10 on a half-width of 0.25 reaches ~1e-18).
-const CHEB_TERMS: usize = 11;
-/// Terms of the Hankel asymptotic series kept (enough for 1e-17 at x = 25).
-const HANKEL_TERMS: usize = 14;
+/// Terms of the Hankel asymptotic series summed to fit the large-x polynomials (at x = 25 the terms keep
+/// decreasing up to k ≈ 2x; the 20th of P is ~1e-30).
+const HANKEL_TERMS: usize = 20;
+/// Intervals per unit of x of the evaluation table on [1, 25) (width 1/8).
+const FINE_PER_UNIT: f64 = 8.0;
+/// Taylor coefficients per evaluation interval: degree 8 on a half-width of 1/16, whose remainder is below
+/// (1/16)⁹ / 9! ≈ 4e-17 (every derivative of J0 and J1 is at most 1 in magnitude).
+const FINE_TERMS: usize = 9;
+/// Polynomial coefficients of the large-x fits in v = (25/x)² ∈ (0, 1] (degree 7; fit error below 5e-20).
+const ASYM_TERMS: usize = 8;
 
 struct BesselTables {
-    /// `j0[k]`, `j1[k]`: Chebyshev coefficients on [1 + k w, 1 + (k + 1) w], w = [`CHEB_WIDTH`].
-    j0: Vec<[f64; CHEB_TERMS]>,
-    j1: Vec<[f64; CHEB_TERMS]>,
-    /// Hankel asymptotic coefficients a_k(ν) with alternating signs folded in: P = Σ p[k] / x^{2k}, Q = Σ q[k] / x^{2k+1}.
-    p0: [f64; HANKEL_TERMS],
-    q0: [f64; HANKEL_TERMS],
-    p1: [f64; HANKEL_TERMS],
-    q1: [f64; HANKEL_TERMS],
+    /// `fine[k] = [J0, J1]`: Taylor coefficients in d = x − c_k on [1 + k/8, 1 + (k+1)/8], c_k its centre.
+    fine: Vec<[[f64; FINE_TERMS]; 2]>,
+    /// The Hankel amplitudes as polynomials in v = (25/x)²: P0 − 1, x·Q0 + 1/8, P1 − 1, x·Q1 − 3/8, with
+    /// J0 = √(2/πx) (P0 cos χ0 − Q0 sin χ0), χ0 = x − π/4, and J1 the same with P1, Q1, χ1 = x − 3π/4.
+    asym: [[f64; ASYM_TERMS]; 4],
 }
 
 /// J_n(x) from Bessel's integral J_n(x) = (1/2π) ∫_0^{2π} cos(nτ − x sin τ) dτ by the trapezoidal rule, which
 /// converges geometrically for a periodic integrand (error of order J_{N−n}(x), negligible once N > x + 60);
-/// used only to build tables and in tests. Accurate to ~1e-15 absolute for moderate x.
+/// the tests' reference. Accurate to ~1e-15 absolute for moderate x.
+#[cfg(test)]
 pub(crate) fn bessel_by_integral(n: u32, x: f64) -> f64 {
     let big_n = 96.max((x.abs() * 1.5) as usize + 64);
     let mut s = 0.0;
@@ -63,134 +65,213 @@ fn hankel_coefficients(nu: f64) -> ([f64; HANKEL_TERMS], [f64; HANKEL_TERMS]) {
     (p, q)
 }
 
+/// Chebyshev coefficients (c₀ halved) of `f` on [−1, 1] from its values at `m` Chebyshev nodes.
+fn chebyshev_fit<const N: usize>(m: usize, f: impl Fn(f64) -> f64) -> [f64; N] {
+    let th: Vec<f64> = (0..m)
+        .map(|i| std::f64::consts::PI * (i as f64 + 0.5) / m as f64)
+        .collect();
+    let vals: Vec<f64> = th.iter().map(|t| f(t.cos())).collect();
+    let mut c = [0.0; N];
+    for (j, cj) in c.iter_mut().enumerate() {
+        let s: f64 = vals
+            .iter()
+            .zip(&th)
+            .map(|(v, t)| v * (j as f64 * t).cos())
+            .sum();
+        *cj = 2.0 * s / m as f64;
+    }
+    c[0] *= 0.5;
+    c
+}
+
+/// The Chebyshev series Σ c_n T_n(u) rewritten as a polynomial in t, u = α t + β.
+fn chebyshev_to_power<const N: usize>(c: &[f64; N], alpha: f64, beta: f64) -> [f64; N] {
+    // T_n as powers of u: T_0 = 1, T_1 = u, T_{n+1} = 2u T_n − T_{n−1}
+    let mut tn = [[0.0; N]; N];
+    tn[0][0] = 1.0;
+    if N > 1 {
+        tn[1][1] = 1.0;
+    }
+    for n in 1..N.saturating_sub(1) {
+        for k in 0..N {
+            let up = if k > 0 { 2.0 * tn[n][k - 1] } else { 0.0 };
+            tn[n + 1][k] = up - tn[n - 1][k];
+        }
+    }
+    let mut in_u = [0.0; N];
+    for (cn, t) in c.iter().zip(&tn) {
+        for (b, tk) in in_u.iter_mut().zip(t) {
+            *b += cn * tk;
+        }
+    }
+    // Horner in u = α t + β, on polynomials in t
+    let mut out = [0.0; N];
+    for k in (0..N).rev() {
+        let mut next = [0.0; N];
+        for j in 0..N {
+            next[j] += beta * out[j];
+            if j + 1 < N {
+                next[j + 1] += alpha * out[j];
+            }
+        }
+        next[0] += in_u[k];
+        out = next;
+    }
+    out
+}
+
+/// Taylor coefficients about x = c of the solution of Bessel's equation of order ν with value f and slope
+/// df at c. With x = c + t in x² f″ + x f′ + (x² − ν²) f = 0, the coefficient of t^k gives
+/// c²(k+1)(k+2) a_{k+2} = −[c(k+1)(2k+1) a_{k+1} + (k² + c² − ν²) a_k + 2c a_{k−1} + a_{k−2}].
+fn taylor<const N: usize>(nu: f64, c: f64, f: f64, df: f64) -> [f64; N] {
+    let mut a = [0.0; N];
+    a[0] = f;
+    a[1] = df;
+    for k in 0..N - 2 {
+        let kf = k as f64;
+        let am1 = if k >= 1 { a[k - 1] } else { 0.0 };
+        let am2 = if k >= 2 { a[k - 2] } else { 0.0 };
+        let rhs = c * (kf + 1.0) * (2.0 * kf + 1.0) * a[k + 1]
+            + (kf * kf + c * c - nu * nu) * a[k]
+            + 2.0 * c * am1
+            + am2;
+        a[k + 2] = -rhs / (c * c * (kf + 1.0) * (kf + 2.0));
+    }
+    a
+}
+
+/// J0(x) and J1(x) for 1 ≤ x ≤ 25 by Miller's backward recurrence J_{n−1} = (2n/x) J_n − J_{n+1} from
+/// n = x + 60, normalised by J0 + 2 Σ J_{2k} = 1: within 2.2e-16 of 30-digit values on [1, 25] (mpmath),
+/// for building the tables.
+fn bessel_by_recurrence(x: f64) -> (f64, f64) {
+    let top = x as usize + 60;
+    let top = top + top % 2;
+    let (mut above, mut j) = (0.0, 1e-30); // J_{n+1}, J_n up to a common factor
+    let mut j1 = 0.0;
+    let mut even = Vec::with_capacity(top / 2 + 1);
+    for n in (1..=top).rev() {
+        let below = 2.0 * n as f64 / x * j - above;
+        above = j;
+        j = below; // now J_{n−1}
+        if n == 2 {
+            j1 = j;
+        }
+        if n % 2 == 1 && n > 1 {
+            even.push(2.0 * j); // J_{n−1}, n − 1 even and > 0
+        }
+    }
+    even.push(j);
+    // the normalisation sum, smallest terms first
+    let norm: f64 = even.iter().sum();
+    (j / norm, j1 / norm)
+}
+
 fn tables() -> &'static BesselTables {
     static T: OnceLock<BesselTables> = OnceLock::new();
     T.get_or_init(|| {
-        let n_int = ((BESSEL_ASYMPTOTIC_FROM - 1.0) / CHEB_WIDTH).round() as usize;
-        let m = CHEB_TERMS + 4; // collocation nodes
-        let mut j0 = Vec::with_capacity(n_int);
-        let mut j1 = Vec::with_capacity(n_int);
-        for k in 0..n_int {
-            let lo = 1.0 + k as f64 * CHEB_WIDTH;
-            let mid = lo + 0.5 * CHEB_WIDTH;
-            let mut f0 = vec![0.0; m];
-            let mut f1 = vec![0.0; m];
-            let mut th = vec![0.0; m];
-            for i in 0..m {
-                let t = std::f64::consts::PI * (i as f64 + 0.5) / m as f64;
-                th[i] = t;
-                let x = mid + 0.5 * CHEB_WIDTH * t.cos();
-                f0[i] = bessel_by_integral(0, x);
-                f1[i] = bessel_by_integral(1, x);
-            }
-            let mut c0 = [0.0; CHEB_TERMS];
-            let mut c1 = [0.0; CHEB_TERMS];
-            for j in 0..CHEB_TERMS {
-                let (mut s0, mut s1) = (0.0, 0.0);
-                for i in 0..m {
-                    let w = (j as f64 * th[i]).cos();
-                    s0 += f0[i] * w;
-                    s1 += f1[i] * w;
-                }
-                c0[j] = 2.0 * s0 / m as f64;
-                c1[j] = 2.0 * s1 / m as f64;
-            }
-            c0[0] *= 0.5;
-            c1[0] *= 0.5;
-            j0.push(c0);
-            j1.push(c1);
-        }
+        // the evaluation table: Taylor polynomials about the centres of eighth-unit intervals
+        let n_fine = ((BESSEL_ASYMPTOTIC_FROM - 1.0) * FINE_PER_UNIT).round() as usize;
+        let fine = (0..n_fine)
+            .map(|k| {
+                let c = 1.0 + (k as f64 + 0.5) / FINE_PER_UNIT;
+                let (j0, j1) = bessel_by_recurrence(c);
+                // J0′ = −J1, J1′ = J0 − J1/x
+                [taylor(0.0, c, j0, -j1), taylor(1.0, c, j1, j0 - j1 / c)]
+            })
+            .collect();
+        // the large-x amplitudes from the asymptotic series, fitted in v = (25/x)² on [0, 1] (u = 2v − 1)
         let (p0, q0) = hankel_coefficients(0.0);
         let (p1, q1) = hankel_coefficients(1.0);
+        let series = |c: &[f64; HANKEL_TERMS], v: f64| {
+            // Σ_{k≥1} c_k (v/625)^k: the part beyond the leading constant
+            let y = v / (BESSEL_ASYMPTOTIC_FROM * BESSEL_ASYMPTOTIC_FROM);
+            c[1..].iter().rev().fold(0.0, |acc, ck| (acc + ck) * y)
+        };
+        let fit = |c: &[f64; HANKEL_TERMS]| {
+            let ch: [f64; ASYM_TERMS] =
+                chebyshev_fit(2 * ASYM_TERMS, |u| series(c, 0.5 * (u + 1.0)));
+            chebyshev_to_power(&ch, 2.0, -1.0)
+        };
         BesselTables {
-            j0,
-            j1,
-            p0,
-            q0,
-            p1,
-            q1,
+            fine,
+            asym: [fit(&p0), fit(&q0), fit(&p1), fit(&q1)],
         }
     })
 }
 
-/// Both Chebyshev series at once (two independent recurrences, so they overlap in the pipeline).
-#[inline]
-fn clenshaw2(c0: &[f64; CHEB_TERMS], c1: &[f64; CHEB_TERMS], t: f64) -> (f64, f64) {
-    let (mut a1, mut a2, mut b1, mut b2) = (0.0, 0.0, 0.0, 0.0);
-    let t2 = 2.0 * t;
-    for k in (1..CHEB_TERMS).rev() {
-        let a0 = c0[k] + t2 * a1 - a2;
-        let b0 = c1[k] + t2 * b1 - b2;
-        a2 = a1;
-        a1 = a0;
-        b2 = b1;
-        b1 = b0;
+/// Σ c_k t^k by Horner's rule (unrolled: N is a constant).
+#[inline(always)]
+fn horner<const N: usize>(c: &[f64; N], t: f64) -> f64 {
+    let mut s = c[N - 1];
+    for k in (0..N - 1).rev() {
+        s = s * t + c[k];
     }
-    (c0[0] + t * a1 - a2, c1[0] + t * b1 - b2)
+    s
 }
 
-/// Power series of J0(x) and J1(x)/x for |x| ≤ 1 (ten terms reach 1e-19).
+/// Power-series coefficients in y = x²/4: J0 = Σ (−y)^k/(k!)², J1/x = ½ Σ (−y)^k/(k!(k+1)!), k < 10 (the
+/// first terms left out are below 1e-19 for |x| ≤ 1).
+const SMALL_SERIES: ([f64; 10], [f64; 10]) = {
+    let (mut c0, mut c1) = ([0.0; 10], [0.0; 10]);
+    let (mut t0, mut t1) = (1.0, 0.5);
+    let mut k = 0;
+    while k < 10 {
+        c0[k] = t0;
+        c1[k] = t1;
+        let kf = (k + 1) as f64;
+        t0 = -t0 / (kf * kf);
+        t1 = -t1 / (kf * (kf + 1.0));
+        k += 1;
+    }
+    (c0, c1)
+};
+
+/// Power series of J0(x) and J1(x)/x for |x| ≤ 1.
 #[inline]
 fn small_series(x: f64) -> (f64, f64) {
     let y = 0.25 * x * x;
-    // J0 = Σ (−y)^k/(k!)², J1/x = ½ Σ (−y)^k/(k!(k+1)!)
-    let mut t0 = 1.0;
-    let mut t1 = 0.5;
-    let mut s0 = 1.0;
-    let mut s1 = 0.5;
-    for k in 1..11 {
-        let kf = k as f64;
-        t0 *= -y / (kf * kf);
-        t1 *= -y / (kf * (kf + 1.0));
-        s0 += t0;
-        s1 += t1;
-    }
-    (s0, s1)
+    (horner(&SMALL_SERIES.0, y), horner(&SMALL_SERIES.1, y))
 }
 
-/// J0(x) and J1(x) for x ≥ 0, accurate to about 1e-15 absolute (series below 1, piecewise Chebyshev on
-/// [1, 25], Hankel's asymptotic expansion above).
+/// J0(x), J1(x) and J1(x)/x for x ≥ 0: the series below 1, the eighth-unit polynomials on [1, 25), the
+/// Hankel amplitudes fitted in (25/x)² above.
 #[inline]
-pub fn bessel_j0_j1(x: f64) -> (f64, f64) {
-    let ax = x.abs();
-    let sign1 = if x < 0.0 { -1.0 } else { 1.0 };
-    if ax <= 1.0 {
-        let (j0, j1x) = small_series(ax);
-        return (j0, sign1 * j1x * ax);
+fn j0_j1_j1x(x: f64) -> (f64, f64, f64) {
+    if x <= 1.0 {
+        let (j0, j1x) = small_series(x);
+        return (j0, j1x * x, j1x);
     }
     let t = tables();
-    if ax < BESSEL_ASYMPTOTIC_FROM {
-        let k = (((ax - 1.0) / CHEB_WIDTH) as usize).min(t.j0.len() - 1);
-        let u = 2.0 * (ax - (1.0 + k as f64 * CHEB_WIDTH)) / CHEB_WIDTH - 1.0;
-        let (j0, j1) = clenshaw2(&t.j0[k], &t.j1[k], u);
-        return (j0, sign1 * j1);
+    if x < BESSEL_ASYMPTOTIC_FROM {
+        let k = (((x - 1.0) * FINE_PER_UNIT) as usize).min(t.fine.len() - 1);
+        // exact: x and the centre are within a factor of two
+        let d = x - (1.0 + (k as f64 + 0.5) / FINE_PER_UNIT);
+        let c = &t.fine[k];
+        let (j0, j1) = (horner(&c[0], d), horner(&c[1], d));
+        return (j0, j1, j1 / x);
     }
-    let inv = 1.0 / ax;
-    let inv2 = inv * inv;
-    let (mut p0, mut q0, mut p1, mut q1) = (0.0, 0.0, 0.0, 0.0);
-    // fewer terms suffice far out: the first term left out is below 1e-20 (a_14/60^14, a_20/35^20)
-    let terms = if ax >= 60.0 {
-        7
-    } else if ax >= 35.0 {
-        10
-    } else {
-        HANKEL_TERMS
-    };
-    for k in (0..terms).rev() {
-        p0 = p0 * inv2 + t.p0[k];
-        q0 = q0 * inv2 + t.q0[k];
-        p1 = p1 * inv2 + t.p1[k];
-        q1 = q1 * inv2 + t.q1[k];
-    }
-    q0 *= inv;
-    q1 *= inv;
-    let (s, c) = sin_cos(ax);
+    let inv = 1.0 / x;
+    let v = (BESSEL_ASYMPTOTIC_FROM * BESSEL_ASYMPTOTIC_FROM) * (inv * inv);
+    let p0 = 1.0 + horner(&t.asym[0], v);
+    let q0 = (horner(&t.asym[1], v) - 0.125) * inv;
+    let p1 = 1.0 + horner(&t.asym[2], v);
+    let q1 = (horner(&t.asym[3], v) + 0.375) * inv;
+    let (s, c) = sin_cos(x);
     let r = std::f64::consts::FRAC_1_SQRT_2;
     // χ0 = x − π/4, χ1 = x − 3π/4
     let (c0, s0) = ((c + s) * r, (s - c) * r);
     let (c1, s1) = ((s - c) * r, -(s + c) * r);
-    let amp = (2.0 / (std::f64::consts::PI * ax)).sqrt();
-    (amp * (p0 * c0 - q0 * s0), sign1 * amp * (p1 * c1 - q1 * s1))
+    let amp = (2.0 / std::f64::consts::PI * inv).sqrt();
+    let j1 = amp * (p1 * c1 - q1 * s1);
+    (amp * (p0 * c0 - q0 * s0), j1, j1 * inv)
+}
+
+/// J0(x) and J1(x), accurate to about 1e-15 absolute (series below 1, piecewise polynomials on [1, 25],
+/// Hankel's asymptotic amplitudes above).
+#[inline]
+pub fn bessel_j0_j1(x: f64) -> (f64, f64) {
+    let (j0, j1, _) = j0_j1_j1x(x.abs());
+    (j0, if x < 0.0 { -j1 } else { j1 })
 }
 
 /// π/2 in three parts (Cody–Waite): the first two have 33 significant bits, so k·part is exact for k < 2²⁰,
@@ -241,23 +322,14 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
 /// J0(x), J1(x) and J1(x)/x together (x ≥ 0), the last finite at x = 0 (limit 1/2).
 #[inline]
 pub fn bessel_j0_j1_j1x(x: f64) -> (f64, f64, f64) {
-    if x.abs() <= 1.0 {
-        let (j0, j1x) = small_series(x.abs());
-        (j0, j1x * x, j1x)
-    } else {
-        let (j0, j1) = bessel_j0_j1(x);
-        (j0, j1, j1 / x)
-    }
+    let (j0, j1, j1x) = j0_j1_j1x(x.abs());
+    (j0, if x < 0.0 { -j1 } else { j1 }, j1x)
 }
 
 /// J1(x)/x, finite at x = 0 (limit 1/2).
 #[inline]
 pub fn bessel_j1_over_x(x: f64) -> f64 {
-    if x.abs() <= 1.0 {
-        small_series(x.abs()).1
-    } else {
-        bessel_j0_j1(x).1 / x
-    }
+    j0_j1_j1x(x.abs()).2
 }
 
 /// The first `n` positive zeros of J0 (McMahon's expansion refined by Newton's method).
@@ -573,6 +645,36 @@ mod tests {
             }
         }
         assert!(worst <= 2.3e-16, "worst abs difference {worst:e}");
+    }
+
+    #[test]
+    fn bessel_matches_high_precision_values() {
+        // J0, J1 to 30 digits (mpmath 1.3, mp.dps = 30), rounded to f64: every branch and both switches
+        let table = [
+            (0.3, 0.9776262465382961, 0.148318816273104),
+            (0.999, 0.7656375745159795, 0.43972527610888246),
+            (1.0001, 0.7651536798737107, 0.440083098829241),
+            (1.25001, 0.6459009790268118, 0.5106256343759631),
+            (2.5, -0.048383776468198, 0.49709410246427405),
+            (7.77, 0.221362201866217, 0.1955697370919988),
+            (13.1, 0.21288819752206037, -0.04885247333422378),
+            (18.2654, 0.0360597203982815, -0.18222276903097326),
+            (24.9951, 0.09565135355414865, -0.125845069608833),
+            (25.0001, 0.09627931779449196, -0.12534012089548935),
+            (33.3, 0.06333848594752126, 0.12386214790148009),
+            (61.0, -0.08853714630150045, -0.051690235942420434),
+            (250.5, -0.0021425350229667415, -0.05037104019052766),
+            (1234.5, -0.013550379618035721, 0.0182175083373925),
+        ];
+        for (x, r0, r1) in table {
+            let (j0, j1) = bessel_j0_j1(x);
+            assert!(
+                (j0 - r0).abs() <= 3e-16 && (j1 - r1).abs() <= 3e-16,
+                "x={x}: {j0} vs {r0}, {j1} vs {r1}"
+            );
+            let (k0, k1, k1x) = bessel_j0_j1_j1x(x);
+            assert!(k0 == j0 && k1 == j1 && (k1x - r1 / x).abs() <= 3e-16 / x);
+        }
     }
 
     #[test]
