@@ -480,9 +480,9 @@ fn geometry(p: &Point, l: &CircularLoad) -> (f64, f64, f64) {
 }
 
 /// The remainder integrals [w, u_r, σ_z, τ_rz, σ_r, σ_θ] (per unit pressure) at depth `loc` for each
-/// job (distance r, load-weight row): each node's kernel fields once, then every job's Bessel products,
-/// summed over the nodes in order (so a job's sum has the same bits whatever else is in its chunk).
-#[allow(clippy::needless_range_loop)] // `node` indexes the grid, the kernels and the load weights alike
+/// job (distance r, load-weight row): each node's kernel fields once, weighted per load-weight row
+/// (`G`), then every job's Bessel products, summed over the nodes in order (so a job's sum has the same
+/// bits whatever else is in its chunk).
 fn radial_sums(
     s: &Structure,
     loc: &Located,
@@ -491,23 +491,56 @@ fn radial_sums(
 ) -> Vec<[f64; 6]> {
     let h = s.layers()[loc.layer].thickness;
     let n_active = t.grid.nodes.partition_point(|&m| m <= loc.m_max);
-    let mut acc = vec![[0.0f64; 6]; jobs.len()];
-    for node in 0..n_active {
-        let m = t.grid.nodes[node];
-        let f = kernel::fields_at(&t.kernels[node * t.n_layers + loc.layer], m, loc.zl, h);
-        for (a, &(r, k)) in acc.iter_mut().zip(jobs) {
-            let aj = load_weights[k][node];
-            let x = m * r;
-            let (j0, j1, j1x) = bessel_j0_j1_j1x(x);
-            a[0] += aj * f[F_W] * j0 / m;
-            a[1] += aj * f[F_U] * j1 / m;
-            a[2] += aj * f[F_S] * j0;
-            a[3] += aj * f[F_T] * j1;
-            a[4] += aj * ((f[F_P] + f[F_Q]) * j0 - f[F_Q] * j1x);
-            a[5] += aj * (f[F_P] * j0 + f[F_Q] * j1x);
-        }
-    }
-    acc
+    let nodes = &t.grid.nodes[..n_active];
+    let fields: Vec<[f64; 6]> = nodes
+        .iter()
+        .enumerate()
+        .map(|(node, &m)| {
+            kernel::fields_at(&t.kernels[node * t.n_layers + loc.layer], m, loc.zl, h)
+        })
+        .collect();
+    let mut rows: Vec<usize> = jobs.iter().map(|j| j.1).collect();
+    rows.sort_unstable();
+    rows.dedup();
+    // per row and node, the factors of J0, J1 and J1/(mr) in each sum:
+    // a·w·J1(ma) × [W/m, U/m, S, T, P + Q, P, Q]
+    let weighted: Vec<Vec<[f64; 7]>> = rows
+        .iter()
+        .map(|&k| {
+            nodes
+                .iter()
+                .zip(&fields)
+                .zip(&load_weights[k][..n_active])
+                .map(|((&m, f), &aj)| {
+                    [
+                        aj * f[F_W] / m,
+                        aj * f[F_U] / m,
+                        aj * f[F_S],
+                        aj * f[F_T],
+                        aj * (f[F_P] + f[F_Q]),
+                        aj * f[F_P],
+                        aj * f[F_Q],
+                    ]
+                })
+                .collect()
+        })
+        .collect();
+    jobs.iter()
+        .map(|&(r, k)| {
+            let g = &weighted[rows.partition_point(|&x| x < k)];
+            let mut a = [0.0f64; 6];
+            for (&m, g) in nodes.iter().zip(g) {
+                let (j0, j1, j1x) = bessel_j0_j1_j1x(m * r);
+                a[0] += g[0] * j0;
+                a[1] += g[1] * j1;
+                a[2] += g[2] * j0;
+                a[3] += g[3] * j1;
+                a[4] += g[4] * j0 - g[6] * j1x;
+                a[5] += g[5] * j0 + g[6] * j1x;
+            }
+            a
+        })
+        .collect()
 }
 
 /// A point's response from its remainder sums `acc` (one per load, [`radial_sums`]) and its geometry

@@ -235,7 +235,7 @@ fn small_series(x: f64) -> (f64, f64) {
 
 /// J0(x), J1(x) and J1(x)/x for x ≥ 0: the series below 1, the eighth-unit polynomials on [1, 25), the
 /// Hankel amplitudes fitted in (25/x)² above.
-#[inline]
+#[inline(always)]
 fn j0_j1_j1x(x: f64) -> (f64, f64, f64) {
     if x <= 1.0 {
         let (j0, j1x) = small_series(x);
