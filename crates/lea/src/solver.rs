@@ -26,7 +26,9 @@ use crate::halfspace::{Cylindrical, half_space_response};
 use crate::kernel::{self, F_P, F_Q, F_S, F_T, F_U, F_W, LayerConsts, LayerKernel};
 use crate::load::{CircularLoad, Point};
 use crate::response::{Response, SymmetricTensor};
-use crate::special::{bessel_j0_j1, bessel_j0_j1_j1x, bessel_j0_zeros, gauss_legendre};
+use crate::special::{
+    bessel_j0_j1, bessel_j0_j1_j1x, bessel_j0_j1_nonnegative, bessel_j0_zeros, gauss_legendre,
+};
 use crate::structure::Structure;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -502,8 +504,8 @@ fn radial_sums(
     let mut rows: Vec<usize> = jobs.iter().map(|j| j.1).collect();
     rows.sort_unstable();
     rows.dedup();
-    // per row and node, the factors of J0, J1 and J1/(mr) in each sum:
-    // a·w·J1(ma) × [W/m, U/m, S, T, P + Q, P, Q]
+    // per row and node, the factors of J0(mr) and J1(mr) in each sum:
+    // a·w·J1(ma) × [W/m, U/m, S, T, P + Q, P, Q/m] (the last times J1(mr)/r: no division per node)
     let weighted: Vec<Vec<[f64; 7]>> = rows
         .iter()
         .map(|&k| {
@@ -519,7 +521,7 @@ fn radial_sums(
                         aj * f[F_T],
                         aj * (f[F_P] + f[F_Q]),
                         aj * f[F_P],
-                        aj * f[F_Q],
+                        aj * f[F_Q] / m,
                     ]
                 })
                 .collect()
@@ -529,19 +531,40 @@ fn radial_sums(
         .map(|&(r, k)| {
             let g = &weighted[rows.partition_point(|&x| x < k)];
             let mut a = [0.0f64; 6];
-            for (&m, g) in nodes.iter().zip(g) {
-                let (j0, j1, j1x) = bessel_j0_j1_j1x(m * r);
-                a[0] += g[0] * j0;
-                a[1] += g[1] * j1;
-                a[2] += g[2] * j0;
-                a[3] += g[3] * j1;
-                a[4] += g[4] * j0 - g[6] * j1x;
-                a[5] += g[5] * j0 + g[6] * j1x;
+            if r >= AXIS_R {
+                let inv_r = 1.0 / r;
+                for (&m, g) in nodes.iter().zip(g) {
+                    let (j0, j1) = bessel_j0_j1_nonnegative(m * r);
+                    // (Q/m)·J1(mr)/r = Q·J1(mr)/(mr), combined node by node as the integrand is
+                    let q = g[6] * j1 * inv_r;
+                    a[0] += g[0] * j0;
+                    a[1] += g[1] * j1;
+                    a[2] += g[2] * j0;
+                    a[3] += g[3] * j1;
+                    a[4] += g[4] * j0 - q;
+                    a[5] += g[5] * j0 + q;
+                }
+            } else {
+                // on the axis (r = 0): J1(mr)/r = m·J1(mr)/(mr) → m/2
+                for (&m, g) in nodes.iter().zip(g) {
+                    let (j0, j1, j1x) = bessel_j0_j1_j1x(m * r);
+                    let q = g[6] * m * j1x;
+                    a[0] += g[0] * j0;
+                    a[1] += g[1] * j1;
+                    a[2] += g[2] * j0;
+                    a[3] += g[3] * j1;
+                    a[4] += g[4] * j0 - q;
+                    a[5] += g[5] * j0 + q;
+                }
             }
             a
         })
         .collect()
 }
+
+/// Below this distance from a load's axis (m) a job takes J1(mr)/(mr) from the Bessel routine rather than
+/// J1(mr)·(1/r)/m (in practice only r = 0).
+const AXIS_R: f64 = 1e-100;
 
 /// A point's response from its remainder sums `acc` (one per load, [`radial_sums`]) and its geometry
 /// about each load `geo` ([`geometry`]): each load's cylindrical fields, the top layer's half-space part

@@ -319,6 +319,13 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
+/// J0(x) and J1(x) for x ≥ 0 (no sign handling; the solver's hot loop).
+#[inline(always)]
+pub(crate) fn bessel_j0_j1_nonnegative(x: f64) -> (f64, f64) {
+    let (j0, j1, _) = j0_j1_j1x(x);
+    (j0, j1)
+}
+
 /// J0(x), J1(x) and J1(x)/x together (x ≥ 0), the last finite at x = 0 (limit 1/2).
 #[inline]
 pub fn bessel_j0_j1_j1x(x: f64) -> (f64, f64, f64) {
