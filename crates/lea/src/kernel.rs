@@ -423,19 +423,61 @@ fn layer_up(c: &LayerConsts, m: f64, zb: &M2) -> (M2, Down, Basis) {
     }
 }
 
+/// Reusable working space of [`solve_into`] (one per thread: no allocation per wavenumber).
+#[derive(Default)]
+pub(crate) struct Scratch {
+    down: Vec<Down>,
+    z_top: Vec<M2>,
+    kinds: Vec<Basis>,
+}
+
+impl LayerKernel {
+    /// A placeholder, overwritten by [`solve_into`].
+    pub(crate) const EMPTY: LayerKernel = LayerKernel {
+        basis: Basis::HalfSpace,
+        coef: [[0.0; 4]; N_FIELDS],
+        e_h: 0.0,
+    };
+}
+
 /// Solves the layered problem for a unit compressive surface pressure mode (S = −1, T = 0 at z = 0) at
 /// wavenumber `m` > 0. With `subtract_top`, the top layer's coefficients are those of the layered solution
 /// minus the homogeneous half-space of the top layer's material, so that they decay like exp(−m(2h₀ − z)).
+#[cfg(test)]
 pub(crate) fn solve(
     consts: &[LayerConsts],
     interfaces: &[Interface],
     m: f64,
     subtract_top: bool,
 ) -> Vec<LayerKernel> {
+    let mut out = vec![LayerKernel::EMPTY; consts.len()];
+    solve_into(
+        consts,
+        interfaces,
+        m,
+        subtract_top,
+        &mut Scratch::default(),
+        &mut out,
+    );
+    out
+}
+
+/// [`solve`] into `out` (one kernel per layer), with reusable working space.
+pub(crate) fn solve_into(
+    consts: &[LayerConsts],
+    interfaces: &[Interface],
+    m: f64,
+    subtract_top: bool,
+    scratch: &mut Scratch,
+    out: &mut [LayerKernel],
+) {
     let n = consts.len();
-    let mut down: Vec<Down> = Vec::with_capacity(n);
-    let mut z_top: Vec<M2> = vec![[[0.0; 2]; 2]; n];
-    let mut kinds = vec![Basis::HalfSpace; n];
+    let Scratch { down, z_top, kinds } = scratch;
+    down.clear();
+    z_top.clear();
+    z_top.resize(n, [[0.0; 2]; 2]);
+    kinds.clear();
+    kinds.resize(n, Basis::HalfSpace);
 
     // ---- upward sweep: impedance Z (disp → traction) at the top of each layer ----
     let (z, d) = half_space_top(&consts[n - 1]);
@@ -455,7 +497,6 @@ pub(crate) fn solve(
     let mut v_top = [disp0[0], disp0[1], 0.0, -1.0];
 
     // ---- downward sweep ----
-    let mut out = Vec::with_capacity(n);
     for i in 0..n {
         let c = &consts[i];
         let (mut coefs, v_bot) = match &down[i] {
@@ -499,11 +540,11 @@ pub(crate) fn solve(
         } else {
             0.0
         };
-        out.push(LayerKernel {
+        out[i] = LayerKernel {
             basis: kinds[i],
             coef,
             e_h,
-        });
+        };
         if i + 1 < n {
             v_top = match interfaces[i] {
                 Interface::Bonded => v_bot,
@@ -515,7 +556,6 @@ pub(crate) fn solve(
             };
         }
     }
-    out
 }
 
 /// W̄ at the surface (= 2 μ_ref m u_z for the unit pressure mode): only the upward sweep is needed. Used by

@@ -176,12 +176,13 @@ struct KernelTable {
 impl KernelTable {
     fn build(consts: &[LayerConsts], s: &Structure, grid: Grid, subtract_top: bool) -> KernelTable {
         let n_layers = consts.len();
-        let per_node: Vec<Vec<LayerKernel>> = grid
-            .nodes
-            .par_iter()
-            .map(|&m| kernel::solve(consts, s.interfaces(), m, subtract_top))
-            .collect();
-        let kernels = per_node.into_iter().flatten().collect();
+        let mut kernels = vec![LayerKernel::EMPTY; grid.nodes.len() * n_layers];
+        kernels
+            .par_chunks_mut(n_layers)
+            .zip(grid.nodes.par_iter())
+            .for_each_init(kernel::Scratch::default, |scratch, (out, &m)| {
+                kernel::solve_into(consts, s.interfaces(), m, subtract_top, scratch, out)
+            });
         KernelTable {
             grid,
             kernels,
