@@ -161,7 +161,8 @@ impl LayerConsts {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct LayerKernel {
     pub basis: Basis,
-    pub coef: [[f64; 4]; N_FIELDS],
+    /// `coef[basis function][field]` (basis-major, so that the six fields evaluate as vectors).
+    pub coef: [[f64; N_FIELDS]; 4],
     /// exp(−m h) of the layer (0 for the half-space), so that evaluation needs one exponential.
     pub e_h: f64,
 }
@@ -435,7 +436,7 @@ impl LayerKernel {
     /// A placeholder, overwritten by [`solve_into`].
     pub(crate) const EMPTY: LayerKernel = LayerKernel {
         basis: Basis::HalfSpace,
-        coef: [[0.0; 4]; N_FIELDS],
+        coef: [[0.0; N_FIELDS]; 4],
         e_h: 0.0,
     };
 }
@@ -526,10 +527,10 @@ pub(crate) fn solve_into(
         } else {
             &c.dec
         };
-        let mut coef = [[0.0; 4]; N_FIELDS];
+        let mut coef = [[0.0; N_FIELDS]; 4];
         for f in 0..N_FIELDS {
             for p in 0..4 {
-                coef[f][p] = table[f][0][p] * coefs[0]
+                coef[p][f] = table[f][0][p] * coefs[0]
                     + table[f][1][p] * coefs[1]
                     + table[f][2][p] * coefs[2]
                     + table[f][3][p] * coefs[3];
@@ -574,10 +575,15 @@ pub(crate) fn surface_deflection(consts: &[LayerConsts], interfaces: &[Interface
 #[inline]
 pub(crate) fn fields_at(k: &LayerKernel, m: f64, zl: f64, h: f64) -> [f64; N_FIELDS] {
     let phi = basis_at(k.basis, m, zl, h, k.e_h);
+    // per field c₀φ₀ + c₁φ₁ + c₂φ₂ + c₃φ₃, summed left to right
     let mut out = [0.0; N_FIELDS];
-    for (f, o) in out.iter_mut().enumerate() {
-        let c = &k.coef[f];
-        *o = c[0] * phi[0] + c[1] * phi[1] + c[2] * phi[2] + c[3] * phi[3];
+    for (o, c) in out.iter_mut().zip(&k.coef[0]) {
+        *o = c * phi[0];
+    }
+    for (row, p) in k.coef[1..].iter().zip(&phi[1..]) {
+        for (o, c) in out.iter_mut().zip(row) {
+            *o += c * p;
+        }
     }
     out
 }
