@@ -11,23 +11,25 @@ use std::sync::OnceLock;
 // Bessel functions J0, J1
 // ---------------------------------------------------------------------------------------------------------
 
-/// Argument above which the Hankel asymptotic expansion is used.
-const BESSEL_ASYMPTOTIC_FROM: f64 = 25.0;
+/// Argument above which the Hankel asymptotic expansion is used (below it, the tables).
+const BESSEL_ASYMPTOTIC_FROM: f64 = 64.0;
+/// The tables' values at interval centres come from Miller's recurrence below this, from Hankel's series above.
+const MILLER_BELOW: f64 = 25.0;
 /// Terms of the Hankel asymptotic series summed to fit the large-x polynomials (at x = 25 the terms keep
 /// decreasing up to k ≈ 2x; the 20th of P is ~1e-30).
 const HANKEL_TERMS: usize = 20;
-/// Intervals per unit of x of the evaluation table on [1, 25) (width 1/8).
+/// Intervals per unit of x of the evaluation table on [1, 64) (width 1/8).
 const FINE_PER_UNIT: f64 = 8.0;
 /// Taylor coefficients per evaluation interval: degree 8 on a half-width of 1/16, whose remainder is below
 /// (1/16)⁹ / 9! ≈ 4e-17 (every derivative of J0 and J1 is at most 1 in magnitude).
 const FINE_TERMS: usize = 9;
-/// Polynomial coefficients of the large-x fits in v = (25/x)² ∈ (0, 1] (degree 7; fit error below 5e-20).
-const ASYM_TERMS: usize = 8;
+/// Polynomial coefficients of the large-x fits in v = (64/x)² ∈ (0, 1] (degree 5; fit error below 4e-19).
+const ASYM_TERMS: usize = 6;
 
 struct BesselTables {
     /// `fine[k] = [J0, J1]`: Taylor coefficients in d = x − c_k on [1 + k/8, 1 + (k+1)/8], c_k its centre.
     fine: Vec<[[f64; FINE_TERMS]; 2]>,
-    /// The Hankel amplitudes as polynomials in v = (25/x)²: P0 − 1, x·Q0 + 1/8, P1 − 1, x·Q1 − 3/8, with
+    /// The Hankel amplitudes as polynomials in v = (64/x)²: P0 − 1, x·Q0 + 1/8, P1 − 1, x·Q1 − 3/8, with
     /// J0 = √(2/πx) (P0 cos χ0 − Q0 sin χ0), χ0 = x − π/4, and J1 the same with P1, Q1, χ1 = x − 3π/4.
     asym: [[f64; ASYM_TERMS]; 4],
 }
@@ -166,30 +168,58 @@ fn bessel_by_recurrence(x: f64) -> (f64, f64) {
     (j / norm, j1 / norm)
 }
 
+/// J0(x) and J1(x) from the amplitudes P, x·Q of Hankel's expansion (`amp[0..4]` = P0, x·Q0, P1, x·Q1):
+/// J_ν = √(2/πx) (P_ν cos χ_ν − Q_ν sin χ_ν), χ0 = x − π/4, χ1 = x − 3π/4.
+#[inline(always)]
+fn hankel_form(x: f64, inv: f64, p0: f64, xq0: f64, p1: f64, xq1: f64) -> (f64, f64) {
+    let (q0, q1) = (xq0 * inv, xq1 * inv);
+    let (s, c) = sin_cos(x);
+    let r = std::f64::consts::FRAC_1_SQRT_2;
+    let (c0, s0) = ((c + s) * r, (s - c) * r);
+    let (c1, s1) = ((s - c) * r, -(s + c) * r);
+    let amp = (2.0 / std::f64::consts::PI * inv).sqrt();
+    (amp * (p0 * c0 - q0 * s0), amp * (p1 * c1 - q1 * s1))
+}
+
 fn tables() -> &'static BesselTables {
     static T: OnceLock<BesselTables> = OnceLock::new();
     T.get_or_init(|| {
-        // the evaluation table: Taylor polynomials about the centres of eighth-unit intervals
+        let (p0, q0) = hankel_coefficients(0.0);
+        let (p1, q1) = hankel_coefficients(1.0);
+        // Σ_{k≥1} c_k y^k: the part of P or x·Q beyond its leading constant, y = 1/x²
+        let tail = |c: &[f64; HANKEL_TERMS], y: f64| {
+            c[1..].iter().rev().fold(0.0, |acc, ck| (acc + ck) * y)
+        };
+        // the evaluation table: Taylor polynomials about the centres of eighth-unit intervals, seeded by
+        // Miller's recurrence below 25 and by the 20-term Hankel series above (within 1e-16 there)
         let n_fine = ((BESSEL_ASYMPTOTIC_FROM - 1.0) * FINE_PER_UNIT).round() as usize;
         let fine = (0..n_fine)
             .map(|k| {
                 let c = 1.0 + (k as f64 + 0.5) / FINE_PER_UNIT;
-                let (j0, j1) = bessel_by_recurrence(c);
+                let (j0, j1) = if c < MILLER_BELOW {
+                    bessel_by_recurrence(c)
+                } else {
+                    let inv = 1.0 / c;
+                    let y = inv * inv;
+                    hankel_form(
+                        c,
+                        inv,
+                        1.0 + tail(&p0, y),
+                        q0[0] + tail(&q0, y),
+                        1.0 + tail(&p1, y),
+                        q1[0] + tail(&q1, y),
+                    )
+                };
                 // J0′ = −J1, J1′ = J0 − J1/x
                 [taylor(0.0, c, j0, -j1), taylor(1.0, c, j1, j0 - j1 / c)]
             })
             .collect();
-        // the large-x amplitudes from the asymptotic series, fitted in v = (25/x)² on [0, 1] (u = 2v − 1)
-        let (p0, q0) = hankel_coefficients(0.0);
-        let (p1, q1) = hankel_coefficients(1.0);
-        let series = |c: &[f64; HANKEL_TERMS], v: f64| {
-            // Σ_{k≥1} c_k (v/625)^k: the part beyond the leading constant
-            let y = v / (BESSEL_ASYMPTOTIC_FROM * BESSEL_ASYMPTOTIC_FROM);
-            c[1..].iter().rev().fold(0.0, |acc, ck| (acc + ck) * y)
-        };
+        // the large-x amplitudes from the asymptotic series, fitted in v = (X/x)² on [0, 1] (u = 2v − 1),
+        // X = BESSEL_ASYMPTOTIC_FROM
         let fit = |c: &[f64; HANKEL_TERMS]| {
+            let x2 = BESSEL_ASYMPTOTIC_FROM * BESSEL_ASYMPTOTIC_FROM;
             let ch: [f64; ASYM_TERMS] =
-                chebyshev_fit(2 * ASYM_TERMS, |u| series(c, 0.5 * (u + 1.0)));
+                chebyshev_fit(2 * ASYM_TERMS, |u| tail(c, 0.5 * (u + 1.0) / x2));
             chebyshev_to_power(&ch, 2.0, -1.0)
         };
         BesselTables {
@@ -233,8 +263,8 @@ fn small_series(x: f64) -> (f64, f64) {
     (horner(&SMALL_SERIES.0, y), horner(&SMALL_SERIES.1, y))
 }
 
-/// J0(x), J1(x) and J1(x)/x for x ≥ 0: the series below 1, the eighth-unit polynomials on [1, 25), the
-/// Hankel amplitudes fitted in (25/x)² above.
+/// J0(x), J1(x) and J1(x)/x for x ≥ 0: the series below 1, the eighth-unit polynomials on [1, 64), the
+/// Hankel amplitudes fitted in (64/x)² above.
 #[inline(always)]
 fn j0_j1_j1x(x: f64) -> (f64, f64, f64) {
     if x <= 1.0 {
@@ -252,21 +282,18 @@ fn j0_j1_j1x(x: f64) -> (f64, f64, f64) {
     }
     let inv = 1.0 / x;
     let v = (BESSEL_ASYMPTOTIC_FROM * BESSEL_ASYMPTOTIC_FROM) * (inv * inv);
-    let p0 = 1.0 + horner(&t.asym[0], v);
-    let q0 = (horner(&t.asym[1], v) - 0.125) * inv;
-    let p1 = 1.0 + horner(&t.asym[2], v);
-    let q1 = (horner(&t.asym[3], v) + 0.375) * inv;
-    let (s, c) = sin_cos(x);
-    let r = std::f64::consts::FRAC_1_SQRT_2;
-    // χ0 = x − π/4, χ1 = x − 3π/4
-    let (c0, s0) = ((c + s) * r, (s - c) * r);
-    let (c1, s1) = ((s - c) * r, -(s + c) * r);
-    let amp = (2.0 / std::f64::consts::PI * inv).sqrt();
-    let j1 = amp * (p1 * c1 - q1 * s1);
-    (amp * (p0 * c0 - q0 * s0), j1, j1 * inv)
+    let (j0, j1) = hankel_form(
+        x,
+        inv,
+        1.0 + horner(&t.asym[0], v),
+        horner(&t.asym[1], v) - 0.125,
+        1.0 + horner(&t.asym[2], v),
+        horner(&t.asym[3], v) + 0.375,
+    );
+    (j0, j1, j1 * inv)
 }
 
-/// J0(x) and J1(x), accurate to about 1e-15 absolute (series below 1, piecewise polynomials on [1, 25],
+/// J0(x) and J1(x), accurate to about 3e-16 absolute (series below 1, piecewise polynomials on [1, 64),
 /// Hankel's asymptotic amplitudes above).
 #[inline]
 pub fn bessel_j0_j1(x: f64) -> (f64, f64) {
