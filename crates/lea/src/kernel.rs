@@ -26,6 +26,7 @@
 //!
 //! Owns: pure arithmetic, no allocation beyond the output, no `Result`.
 
+use crate::special::cosh_sinh;
 use crate::structure::{Interface, Structure};
 
 /// m·h below which a finite layer uses the centred basis.
@@ -185,7 +186,7 @@ pub(crate) fn basis_at(basis: Basis, m: f64, zl: f64, h: f64, e_h: f64) -> [f64;
         }
         Basis::Centred => {
             let s = m * (zl - 0.5 * h);
-            let (c, sh) = (s.cosh(), s.sinh());
+            let (c, sh) = cosh_sinh(s);
             [c, sh, s * c, s * sh]
         }
         Basis::HalfSpace => {
@@ -398,7 +399,7 @@ fn layer_up(c: &LayerConsts, m: f64, zb: &M2) -> (M2, Down, Basis) {
             Basis::Decaying,
         )
     } else {
-        let (ch, sh) = ((0.5 * xh).cosh(), (0.5 * xh).sinh());
+        let (ch, sh) = cosh_sinh(0.5 * xh);
         let hx = 0.5 * xh;
         let mtop = states(&c.cen, &[ch, -sh, -hx * ch, hx * sh], 4);
         let mbot = states(&c.cen, &[ch, sh, hx * ch, hx * sh], 4);
