@@ -263,6 +263,9 @@ fn small_series(x: f64) -> (f64, f64) {
     (horner(&SMALL_SERIES.0, y), horner(&SMALL_SERIES.1, y))
 }
 
+/// 1.5·2⁵²: adding it to |v| < 2⁵¹ rounds v to an integer held in the low bits of the sum's mantissa.
+const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
+
 /// J0(x), J1(x) and J1(x)/x for x ≥ 0: the series below 1, the eighth-unit polynomials on [1, 64), the
 /// Hankel amplitudes fitted in (64/x)² above.
 #[inline(always)]
@@ -273,9 +276,14 @@ fn j0_j1_j1x(x: f64) -> (f64, f64, f64) {
     }
     let t = tables();
     if x < BESSEL_ASYMPTOTIC_FROM {
-        let k = (((x - 1.0) * FINE_PER_UNIT) as usize).min(t.fine.len() - 1);
+        // the interval: k = round((x − 1)·8 − 1/2) by adding 1.5·2⁵² (the integer lands in the low
+        // mantissa bits; no float-to-integer conversion). At an interval boundary either neighbour may
+        // be chosen, and both reach it (|d| ≤ 1/16).
+        let y = ((x - 1.0) * FINE_PER_UNIT - 0.5) + ROUND_MAGIC;
+        let kf = y - ROUND_MAGIC; // exact
+        let k = (y.to_bits() & 0xffff_ffff) as usize;
         // exact: x and the centre are within a factor of two
-        let d = x - (1.0 + (k as f64 + 0.5) / FINE_PER_UNIT);
+        let d = x - (1.0 + (kf + 0.5) / FINE_PER_UNIT);
         let c = &t.fine[k];
         let (j0, j1) = (horner(&c[0], d), horner(&c[1], d));
         return (j0, j1, j1 / x);
