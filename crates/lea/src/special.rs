@@ -27,11 +27,13 @@ const FINE_TERMS: usize = 9;
 const ASYM_TERMS: usize = 6;
 
 struct BesselTables {
-    /// `fine[k] = [J0, J1]`: Taylor coefficients in d = x − c_k on [1 + k/8, 1 + (k+1)/8], c_k its centre.
-    fine: Vec<[[f64; FINE_TERMS]; 2]>,
-    /// The Hankel amplitudes as polynomials in v = (64/x)²: P0 − 1, x·Q0 + 1/8, P1 − 1, x·Q1 − 3/8, with
+    /// `fine[k][n] = [J0, J1]`: the Taylor coefficients of d^n, d = x − c_k, on [1 + k/8, 1 + (k+1)/8]
+    /// (c_k its centre), paired so that both polynomials evaluate as one vector.
+    fine: Vec<[[f64; 2]; FINE_TERMS]>,
+    /// The Hankel amplitudes as polynomials in v = (64/x)² (`asym[n]`: the four coefficients of v^n):
+    /// P0 − 1, x·Q0 + 1/8, P1 − 1, x·Q1 − 3/8, with
     /// J0 = √(2/πx) (P0 cos χ0 − Q0 sin χ0), χ0 = x − π/4, and J1 the same with P1, Q1, χ1 = x − 3π/4.
-    asym: [[f64; ASYM_TERMS]; 4],
+    asym: [[f64; 4]; ASYM_TERMS],
 }
 
 /// J_n(x) from Bessel's integral J_n(x) = (1/2π) ∫_0^{2π} cos(nτ − x sin τ) dτ by the trapezoidal rule, which
@@ -211,7 +213,9 @@ fn tables() -> &'static BesselTables {
                     )
                 };
                 // J0′ = −J1, J1′ = J0 − J1/x
-                [taylor(0.0, c, j0, -j1), taylor(1.0, c, j1, j0 - j1 / c)]
+                let (t0, t1): ([f64; FINE_TERMS], [f64; FINE_TERMS]) =
+                    (taylor(0.0, c, j0, -j1), taylor(1.0, c, j1, j0 - j1 / c));
+                std::array::from_fn(|n| [t0[n], t1[n]])
             })
             .collect();
         // the large-x amplitudes from the asymptotic series, fitted in v = (X/x)² on [0, 1] (u = 2v − 1),
@@ -224,7 +228,10 @@ fn tables() -> &'static BesselTables {
         };
         BesselTables {
             fine,
-            asym: [fit(&p0), fit(&q0), fit(&p1), fit(&q1)],
+            asym: {
+                let f = [fit(&p0), fit(&q0), fit(&p1), fit(&q1)];
+                std::array::from_fn(|n| [f[0][n], f[1][n], f[2][n], f[3][n]])
+            },
         }
     })
 }
@@ -235,6 +242,19 @@ fn horner<const N: usize>(c: &[f64; N], t: f64) -> f64 {
     let mut s = c[N - 1];
     for k in (0..N - 1).rev() {
         s = s * t + c[k];
+    }
+    s
+}
+
+/// L polynomials in the same t by Horner's rule, lane by lane (the same operations as L `horner` calls,
+/// so the same bits, as vector chains); `c[n][lane]` is the coefficient of t^n.
+#[inline(always)]
+fn horner_lanes<const L: usize, const N: usize>(c: &[[f64; L]; N], t: f64) -> [f64; L] {
+    let mut s = c[N - 1];
+    for ck in c[..N - 1].iter().rev() {
+        for (sl, cl) in s.iter_mut().zip(ck) {
+            *sl = *sl * t + cl;
+        }
     }
     s
 }
@@ -284,20 +304,13 @@ fn j0_j1_j1x(x: f64) -> (f64, f64, f64) {
         let k = (y.to_bits() & 0xffff_ffff) as usize;
         // exact: x and the centre are within a factor of two
         let d = x - (1.0 + (kf + 0.5) / FINE_PER_UNIT);
-        let c = &t.fine[k];
-        let (j0, j1) = (horner(&c[0], d), horner(&c[1], d));
+        let [j0, j1] = horner_lanes(&t.fine[k], d);
         return (j0, j1, j1 / x);
     }
     let inv = 1.0 / x;
     let v = (BESSEL_ASYMPTOTIC_FROM * BESSEL_ASYMPTOTIC_FROM) * (inv * inv);
-    let (j0, j1) = hankel_form(
-        x,
-        inv,
-        1.0 + horner(&t.asym[0], v),
-        horner(&t.asym[1], v) - 0.125,
-        1.0 + horner(&t.asym[2], v),
-        horner(&t.asym[3], v) + 0.375,
-    );
+    let a = horner_lanes(&t.asym, v);
+    let (j0, j1) = hankel_form(x, inv, 1.0 + a[0], a[1] - 0.125, 1.0 + a[2], a[3] + 0.375);
     (j0, j1, j1 * inv)
 }
 
