@@ -55,8 +55,13 @@
 //!   concave edge whose two faces are nearly coplanar (the inside of a finely tessellated cylinder),
 //!   a centre in the thin wedge (width ≈ radius × bend angle) where both projections fall inside
 //!   their faces gets two nearly parallel contacts, each with nearly the whole overlap — a
-//!   temporary ≈ 2× force over that wedge. A persistence-weighted split of the shared overlap is the
-//!   planned fix; until then, model concave cells with analytic walls or coarse facets.
+//!   temporary ≈ 2× force over that wedge. So face contacts on triangles that share a vertex and whose
+//!   normals differ by at most the **smooth-crease angle** ([`MeshWall::set_smooth_angle`],
+//!   default [`DEFAULT_SMOOTH_ANGLE_DEG`] = 20°) are one contact, the deepest face's (transitively
+//!   along a run of such faces, in depth order). Inside the wedge the two faces are equally deep
+//!   where the contact passes from one to the other, so the overlap is continuous; the normal
+//!   turns by the bend there (at most the smooth angle). Creases sharper than the angle (a box's
+//!   corners) keep one contact per face.
 //!
 //! Each [`MeshContact`] carries the contact point, the unit normal (mesh → ball), the distance,
 //! the overlap (`radius − distance`, > 0 in contact; the gap is its negative, as in the house sign
@@ -184,7 +189,15 @@ pub struct MeshWall {
     vert_owner: Vec<u32>,
     origins: Vec<SourceLocation>,
     pose: Isometry3<f64>,
+    /// cos of the smooth-crease angle (see [`MeshWall::set_smooth_angle`]); above 1: off.
+    smooth_cos: f64,
 }
+
+/// The default smooth-crease angle (degrees): face contacts on two triangles that share a vertex
+/// and whose contact normals differ by at most this are one contact. 20° covers a cylinder of 18
+/// or more facets (not exactly at the threshold: 24 facets bend by 15°); a box's 90° corners keep
+/// one contact per face.
+pub const DEFAULT_SMOOTH_ANGLE_DEG: f64 = 20.0;
 
 impl std::fmt::Debug for MeshWall {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -485,6 +498,7 @@ impl MeshWall {
             vert_owner,
             origins,
             pose: Isometry3::identity(),
+            smooth_cos: DEFAULT_SMOOTH_ANGLE_DEG.to_radians().cos(),
         })
     }
 
@@ -548,6 +562,29 @@ impl MeshWall {
     /// The pose (local → world).
     pub fn pose(&self) -> &Isometry3<f64> {
         &self.pose
+    }
+    /// Sets the smooth-crease angle (degrees, in [0, 90); default [`DEFAULT_SMOOTH_ANGLE_DEG`]).
+    /// Where a ball faces two triangles that share a vertex and bend towards it by at most this
+    /// angle (a concave crease of a tessellated curved surface), both faces are local minima of
+    /// the distance, each with nearly the whole overlap; they are then one contact, the deeper
+    /// face's (transitively over a run of such faces). The overlap stays continuous as the ball
+    /// crosses the crease (the deeper face changes where both are equally deep); the normal turns
+    /// by the bend there. 0 turns the merging off (every face its own contact, as analytic
+    /// walls would give for a real crease).
+    pub fn set_smooth_angle(&mut self, degrees: f64) -> Result<()> {
+        if !(degrees.is_finite() && (0.0..90.0).contains(&degrees)) {
+            return Err(Error::invalid(
+                "smooth_angle",
+                degrees.to_string(),
+                "must be in [0, 90) degrees",
+            ));
+        }
+        self.smooth_cos = if degrees == 0.0 {
+            f64::INFINITY
+        } else {
+            degrees.to_radians().cos()
+        };
+        Ok(())
     }
     /// Sets the pose (local → world); the BVH is untouched.
     pub fn set_pose(&mut self, pose: Isometry3<f64>) {
@@ -713,10 +750,24 @@ impl MeshWall {
             .sort_by(|a, b| a.d.total_cmp(&b.d).then(a.feature.cmp(&b.feature)));
         let tol = 1e-9 * range;
         let mut kept: Vec<Local> = Vec::with_capacity(s.found.len());
+        // Faces absorbed into a kept contact across smooth creases: (triangle, contact normal).
+        let mut smooth: Vec<(u32, Vec3)> = Vec::new();
         for l in &s.found {
-            if kept.iter().all(|k| (k.p - l.p).norm() > tol) {
-                kept.push(*l);
+            if kept.iter().any(|k| (k.p - l.p).norm() <= tol) {
+                continue;
             }
+            if let MeshFeature::Face(t) = l.feature
+                && self.smooth_cos <= 1.0
+            {
+                let crease = smooth
+                    .iter()
+                    .any(|&(u, n)| dot3(&n, &l.n) >= self.smooth_cos && self.share_vertex(u, t));
+                smooth.push((t, l.n));
+                if crease {
+                    continue;
+                }
+            }
+            kept.push(*l);
         }
         kept.sort_by_key(|a| a.feature);
         for l in kept {
@@ -731,6 +782,13 @@ impl MeshWall {
                 feature: l.feature,
             });
         }
+    }
+
+    /// True when triangles `a` and `b` share a vertex (an edge or a corner: on a triangulated
+    /// curved surface the two faces a ball meets across a crease may touch only at a corner).
+    fn share_vertex(&self, a: u32, b: u32) -> bool {
+        let vb = &self.tris[b as usize];
+        self.tris[a as usize].iter().any(|v| vb.contains(v))
     }
 
     fn push_point(

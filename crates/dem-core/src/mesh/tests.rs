@@ -88,6 +88,30 @@ fn prism(nseg: usize, nz: usize, radius: f64, height: f64) -> (Vec<[f64; 3]>, Ve
     (v, t)
 }
 
+/// The corners of `prism`'s cross-section, and the exact 2-D distance from `x` to that polygon's
+/// boundary (inside or outside).
+fn prism_corners(nseg: usize, radius: f64) -> Vec<[f64; 2]> {
+    (0..nseg)
+        .map(|i| {
+            let th = 2.0 * std::f64::consts::PI * i as f64 / nseg as f64;
+            [radius * th.cos(), radius * th.sin()]
+        })
+        .collect()
+}
+
+fn polygon_distance(corners: &[[f64; 2]], x: &[f64; 3]) -> f64 {
+    let n = corners.len();
+    let mut best = f64::INFINITY;
+    for i in 0..n {
+        let (a, b) = (corners[i], corners[(i + 1) % n]);
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+        let s = (((x[0] - a[0]) * ex + (x[1] - a[1]) * ey) / (ex * ex + ey * ey)).clamp(0.0, 1.0);
+        let (px, py) = (a[0] + s * ex, a[1] + s * ey);
+        best = best.min(((x[0] - px).powi(2) + (x[1] - py).powi(2)).sqrt());
+    }
+    best
+}
+
 fn mesh(v: &[[f64; 3]], t: &[[u32; 3]]) -> MeshWall {
     MeshWall::from_arrays("mesh", v, t, WeldTolerance::default()).unwrap()
 }
@@ -299,25 +323,9 @@ fn convex_tessellated_cylinder_one_contact_no_jump() {
     let (v, t) = prism(nseg, 6, radius, height);
     let m = mesh(&v, &t);
     let r = 0.01;
-    let corners: Vec<[f64; 2]> = (0..nseg)
-        .map(|i| {
-            let th = 2.0 * std::f64::consts::PI * i as f64 / nseg as f64;
-            [radius * th.cos(), radius * th.sin()]
-        })
-        .collect();
+    let corners = prism_corners(nseg, radius);
     // Exact distance to the prism's side (2-D distance to the convex polygon, the point outside).
-    let exact = move |x: &[f64; 3]| {
-        let mut best = f64::INFINITY;
-        for i in 0..nseg {
-            let (a, b) = (corners[i], corners[(i + 1) % nseg]);
-            let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
-            let s =
-                (((x[0] - a[0]) * ex + (x[1] - a[1]) * ey) / (ex * ex + ey * ey)).clamp(0.0, 1.0);
-            let (px, py) = (a[0] + s * ex, a[1] + s * ey);
-            best = best.min(((x[0] - px).powi(2) + (x[1] - py).powi(2)).sqrt());
-        }
-        best
-    };
+    let exact = move |x: &[f64; 3]| polygon_distance(&corners, x);
     let check = |x: &[f64; 3], c: &MeshContact| {
         assert!((c.overlap - (r - exact(x))).abs() <= 1e-12 * r, "{c:?}");
         assert!(c.normal[2].abs() <= 1e-12);
@@ -343,6 +351,56 @@ fn convex_tessellated_cylinder_one_contact_no_jump() {
     );
     assert!(changes >= 2 * nseg && nvert > 0, "{changes} {nvert}");
     assert!(jo <= 1e-9 && jn <= 1e-9, "ring jumps {jo:e} {jn:e}");
+}
+
+/// Issue 11's concave limit, fixed by the smooth-crease angle: a ball rolling around the inside of
+/// a tessellated cylinder (24 facets, a 15° bend at each edge) sees one contact at every step, the
+/// deepest facet's (overlap = r − the exact distance to the prism, to 1e-12), and no overlap jump
+/// above 1e-9 relative where the contact passes from one facet to the next (the normal turns by
+/// the bend there). With the merging off, the thin wedge at each edge gives two contacts, each
+/// with nearly the whole overlap: the ≈ 2× force the merging removes.
+#[test]
+fn concave_tessellated_cylinder_one_contact_no_jump() {
+    let (nseg, radius, height) = (24, 0.05, 0.12);
+    let (v, t) = prism(nseg, 6, radius, height);
+    let mut m = mesh(&v, &t);
+    let r = 0.01;
+    let corners = prism_corners(nseg, radius);
+    let exact = |x: &[f64; 3]| polygon_distance(&corners, x);
+    let check = |x: &[f64; 3], c: &MeshContact| {
+        assert!((c.overlap - (r - exact(x))).abs() <= 1e-12 * r, "{c:?}");
+        assert!(c.normal[2].abs() <= 1e-12);
+    };
+    // Inside, 0.99 r from the facets' planes where it faces an edge (overlap 1e-4 there), closer
+    // to the facets' middles (inside a polygon the distance to a facet's plane grows towards its
+    // edges).
+    let half = std::f64::consts::PI / nseg as f64;
+    let rho = (radius * half.cos() - 0.99 * r) / half.cos();
+    let helix = |s: f64| {
+        let th = 0.1 + 2.0 * std::f64::consts::PI * s;
+        [rho * th.cos(), rho * th.sin(), 0.01 + 0.1 * s]
+    };
+    let bend = 2.0 * half.sin(); // |Δn| across a 15° bend
+    let (changes, jo, jn, _) = walk(&m, &helix, r, 6000, &check);
+    println!("concave helix: {changes} feature changes, jumps: overlap {jo:e}, normal {jn:e}");
+    assert!(changes >= nseg, "{changes}");
+    assert!(jo <= 1e-9, "overlap jump {jo:e}");
+    assert!(
+        jn <= bend * (1.0 + 1e-9),
+        "normal jump {jn:e} beyond the bend {bend:e}"
+    );
+    // The wedge at the edge through θ = 0 (vertex 0 of each ring): both facets are minima there.
+    let at_edge = [rho, 1e-5, 0.05];
+    let one = m.contacts(at_edge, r, 0.0);
+    assert_eq!(one.len(), 1, "{one:?}");
+    m.set_smooth_angle(0.0).unwrap();
+    let two = m.contacts(at_edge, r, 0.0);
+    assert_eq!(two.len(), 2, "{two:?}");
+    assert!(
+        two.iter().all(|c| c.overlap > 0.9 * one[0].overlap),
+        "{two:?}"
+    );
+    assert!(m.set_smooth_angle(90.0).is_err() && m.set_smooth_angle(f64::NAN).is_err());
 }
 
 /// The contact history follows the one contact across features: each step's contact takes over
