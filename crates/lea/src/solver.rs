@@ -531,36 +531,38 @@ fn radial_sums(
     jobs.iter()
         .map(|&(r, k)| {
             let g = &weighted[rows.partition_point(|&x| x < k)];
-            let mut a = [0.0f64; 6];
             if r >= AXIS_R {
-                let inv_r = 1.0 / r;
-                for (&m, g) in nodes.iter().zip(g) {
-                    let (j0, j1) = bessel_j0_j1_nonnegative(m * r);
-                    // (Q/m)·J1(mr)/r = Q·J1(mr)/(mr), combined node by node as the integrand is
-                    let q = g[6] * j1 * inv_r;
-                    a[0] += g[0] * j0;
-                    a[1] += g[1] * j1;
-                    a[2] += g[2] * j0;
-                    a[3] += g[3] * j1;
-                    a[4] += g[4] * j0 - q;
-                    a[5] += g[5] * j0 + q;
-                }
+                sum_nodes::<false>(nodes, g, r)
             } else {
-                // on the axis (r = 0): J1(mr)/r = m·J1(mr)/(mr) → m/2
-                for (&m, g) in nodes.iter().zip(g) {
-                    let (j0, j1, j1x) = bessel_j0_j1_j1x(m * r);
-                    let q = g[6] * m * j1x;
-                    a[0] += g[0] * j0;
-                    a[1] += g[1] * j1;
-                    a[2] += g[2] * j0;
-                    a[3] += g[3] * j1;
-                    a[4] += g[4] * j0 - q;
-                    a[5] += g[5] * j0 + q;
-                }
+                sum_nodes::<true>(nodes, g, r)
             }
-            a
         })
         .collect()
+}
+
+/// One job's six sums over the nodes from the weighted factors `g` (see [`radial_sums`]) at
+/// distance `r`. Off the axis, (Q/m)·J1(mr)/r = Q·J1(mr)/(mr), combined node by node as the
+/// integrand is; on it (`AXIS`, r = 0), J1(mr)/r = m·J1(mr)/(mr) → m/2.
+#[inline(always)]
+fn sum_nodes<const AXIS: bool>(nodes: &[f64], g: &[[f64; 7]], r: f64) -> [f64; 6] {
+    let inv_r = 1.0 / r;
+    let mut a = [0.0f64; 6];
+    for (&m, g) in nodes.iter().zip(g) {
+        let (j0, j1, q) = if AXIS {
+            let (j0, j1, j1x) = bessel_j0_j1_j1x(m * r);
+            (j0, j1, g[6] * m * j1x)
+        } else {
+            let (j0, j1) = bessel_j0_j1_nonnegative(m * r);
+            (j0, j1, g[6] * j1 * inv_r)
+        };
+        a[0] += g[0] * j0;
+        a[1] += g[1] * j1;
+        a[2] += g[2] * j0;
+        a[3] += g[3] * j1;
+        a[4] += g[4] * j0 - q;
+        a[5] += g[5] * j0 + q;
+    }
+    a
 }
 
 /// Below this distance from a load's axis (m) a job takes J1(mr)/(mr) from the Bessel routine rather than
