@@ -114,14 +114,8 @@ pub(crate) fn hill_rows_bb(
         return;
     }
     for k in 0..out.len() {
-        out[k] = scalar_row(keys[k], &st[k], pos, radius);
+        out[k] = scalar_row_bb::<Hill>(keys[k], &st[k], pos, radius);
     }
-}
-
-/// One hill ball-ball stiffness row, scalar.
-#[inline(always)]
-fn scalar_row(key: (u32, u32), st: &HillState, pos: &[Vec3], radius: &[f64]) -> StiffRow {
-    scalar_row_bb::<Hill>(key, st, pos, radius)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -275,7 +269,7 @@ mod avx2 {
     }
 
     /// [`super::hill_rows_bb`] with AVX2: four contacts per lane group, the scalar tail by
-    /// [`super::scalar_row`]. Every lane performs the scalar operations in their order
+    /// [`scalar_row_bb`]. Every lane performs the scalar operations in their order
     /// (Eq. 19-21, then PFC's diagonal row); branches are blends.
     #[target_feature(enable = "avx2")]
     pub(super) fn rows(
@@ -366,7 +360,7 @@ mod avx2 {
             }
         }
         for k in full..n {
-            out[k] = super::scalar_row(keys[k], &st[k], pos, radius);
+            out[k] = scalar_row_bb::<Hill>(keys[k], &st[k], pos, radius);
         }
     }
 
@@ -651,7 +645,7 @@ mod tests {
         hill_rows_bb(&keys, &states, &pos, &radius, &mut lanes);
         let b = |v: &Vec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
         for c in 0..n {
-            let want = scalar_row(keys[c], &states[c], &pos, &radius);
+            let want = scalar_row_bb::<Hill>(keys[c], &states[c], &pos, &radius);
             let got = &lanes[c];
             assert_eq!(b(&got.trans), b(&want.trans), "trans of contact {c}");
             assert_eq!(b(&got.rot1), b(&want.rot1), "rot1 of contact {c}");
