@@ -28,7 +28,7 @@ use lea::appendix_c::{
     AppendixCConfig, AppendixCResults, REFERENCE_CSV, RESULT_COLUMNS, analyse,
     recover_transfer_laws, reference_rows, reproduce,
 };
-use lea::damage::TransferFunctions;
+use lea::damage::{PowerLawFit, TransferFunctions};
 use lea::defaults::appendix_c_cases;
 
 const CSV: &str = include_str!(concat!(
@@ -110,13 +110,9 @@ fn report_configuration_reproduces_all_270_rows() {
     }
 }
 
-#[test]
-fn mnpave_preset_is_the_power_law_of_the_table() {
-    let config = AppendixCConfig::report();
-    let (rows, computed, _) = reproduce(&config).unwrap();
-    let (ff, fr) = recover_transfer_laws(&rows, &computed, config.repetitions).unwrap();
-    let tf = TransferFunctions::mnpave();
-    assert_eq!(tf, TransferFunctions::preset("mnpave").unwrap());
+/// The recovered fatigue and rutting power laws are `tf`'s, to 1e-4 in the coefficient (relative)
+/// and the exponent.
+fn assert_laws_are(ff: &PowerLawFit, fr: &PowerLawFit, tf: &TransferFunctions) {
     assert!(
         (ff.k / tf.fatigue.k1 - 1.0).abs() < 1e-4 && (ff.exponent - tf.fatigue.k2).abs() < 1e-4,
         "{ff:?}"
@@ -125,6 +121,16 @@ fn mnpave_preset_is_the_power_law_of_the_table() {
         (fr.k / tf.rutting.k4 - 1.0).abs() < 1e-4 && (fr.exponent - tf.rutting.k5).abs() < 1e-4,
         "{fr:?}"
     );
+}
+
+#[test]
+fn mnpave_preset_is_the_power_law_of_the_table() {
+    let config = AppendixCConfig::report();
+    let (rows, computed, _) = reproduce(&config).unwrap();
+    let (ff, fr) = recover_transfer_laws(&rows, &computed, config.repetitions).unwrap();
+    let tf = TransferFunctions::mnpave();
+    assert_eq!(tf, TransferFunctions::preset("mnpave").unwrap());
+    assert_laws_are(&ff, &fr, &tf);
     // near-exact power laws: ln-RMS 0.0205 and 0.0212, against 0.013 and 0.0045 from the printing to 0.01 alone
     assert!(ff.log_rms < 0.022 && ff.r_squared > 0.999, "{ff:?}");
     assert!(fr.log_rms < 0.023 && fr.r_squared > 0.999, "{fr:?}");
@@ -229,14 +235,7 @@ fn a_wheel_load_and_soil_factor_both_fitted_agree_better_still() {
     // its transfer functions are the power laws of its strains
     let (ff, fr) = recover_transfer_laws(&rows, &computed, best.repetitions).unwrap();
     let tf = &best.transfer;
-    assert!(
-        (ff.k / tf.fatigue.k1 - 1.0).abs() < 1e-4 && (ff.exponent - tf.fatigue.k2).abs() < 1e-4,
-        "{ff:?}"
-    );
-    assert!(
-        (fr.k / tf.rutting.k4 - 1.0).abs() < 1e-4 && (fr.exponent - tf.rutting.k5).abs() < 1e-4,
-        "{fr:?}"
-    );
+    assert_laws_are(&ff, &fr, tf);
     assert!(ff.log_rms < 0.015 && fr.log_rms < 0.01, "{ff:?} {fr:?}");
 }
 

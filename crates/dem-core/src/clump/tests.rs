@@ -364,15 +364,7 @@ fn clump_body_local_damping_matches_the_ball_law() {
         (dv - Vec3::new(3.0 * 0.3, 3.0 * 1.7, 3.0)).norm() < 1e-10,
         "{dv:?}"
     );
-    let sign = w0.map(|x| {
-        if x > 0.0 {
-            1.0
-        } else if x < 0.0 {
-            -1.0
-        } else {
-            0.0
-        }
-    });
+    let sign = w0.map(crate::math::sgn);
     let md = -alpha * m.abs().component_mul(&sign);
     assert!((c.angular_momentum() - (l0 + (m + md) * h)).norm() < 1e-15 * l0.norm());
 }
