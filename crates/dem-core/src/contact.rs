@@ -129,7 +129,7 @@ pub(crate) struct StiffRow {
 #[macro_export]
 #[doc(hidden)]
 macro_rules! __contact_arrays {
-    (() $( $(#[$cfg:meta])* $variant:ident($law:ident, $props:ident) $bb:ident $bw:ident $doc:literal; )*) => {
+    (() $( $(#[$cfg:meta])* $variant:ident($law:ident, $props:ident) $bb:ident $bw:ident $bm:ident $doc:literal; )*) => {
         /// All contact arrays of a model: one ball-ball and one ball-wall array per line of
         /// [`crate::contact_model_list!`].
         #[derive(Debug, Clone, Default)]
@@ -235,7 +235,7 @@ macro_rules! __borrow_ref {
 #[doc(hidden)]
 macro_rules! __each_contact_array {
     (($borrow:ident ($contacts:expr) $arr:ident $bbv:ident $lawv:ident $body:block)
-     $( $(#[$cfg:meta])* $variant:ident($law:ident, $props:ident) $bb:ident $bw:ident $doc:literal; )*) => {{
+     $( $(#[$cfg:meta])* $variant:ident($law:ident, $props:ident) $bb:ident $bw:ident $bm:ident $doc:literal; )*) => {{
         $(
             $(#[$cfg])*
             {
@@ -528,7 +528,7 @@ fn write_out_bb(o: &mut ContactOut, lo: &LawOut, n: &Vec3, l1: f64, l2: f64) {
 }
 
 #[inline(always)]
-fn write_out(o: &mut ContactOut, lo: &LawOut, rc1: &Vec3, rc2: &Vec3) {
+pub(crate) fn write_out(o: &mut ContactOut, lo: &LawOut, rc1: &Vec3, rc2: &Vec3) {
     o.force = lo.force;
     o.moment1 = rc1.cross(&(-lo.force)) - lo.moment;
     o.moment2 = rc2.cross(&lo.force) + lo.moment;
@@ -762,7 +762,12 @@ pub(crate) fn stiffness_row_bw<L: ContactLaw>(
 }
 
 #[inline(always)]
-fn stiff_row(st: &crate::contact_model::Stiffness, n: &Vec3, l1: f64, l2: f64) -> StiffRow {
+pub(crate) fn stiff_row(
+    st: &crate::contact_model::Stiffness,
+    n: &Vec3,
+    l1: f64,
+    l2: f64,
+) -> StiffRow {
     let n2 = n.component_mul(n);
     let one = Vec3::repeat(1.0);
     let perp = one - n2;
@@ -786,8 +791,9 @@ pub(crate) struct Csr {
 }
 
 impl Csr {
-    /// Builds the list from the arrays, in the fixed array order, contacts in array order.
-    pub(crate) fn build(n_balls: usize, contacts: &Contacts) -> Csr {
+    /// Builds the list from the arrays, in the fixed array order, contacts in array order, then
+    /// `extra`: one more entry per item, with its ball as end 1 (the ball–mesh pairs).
+    pub(crate) fn build(n_balls: usize, contacts: &Contacts, extra: &[u32]) -> Csr {
         let mut c1 = vec![0u32; n_balls];
         let mut c2 = vec![0u32; n_balls];
         for_each_contact_array_ref!(contacts, |a, bb, L| {
@@ -798,6 +804,9 @@ impl Csr {
                 }
             }
         });
+        for &i in extra {
+            c1[i as usize] += 1;
+        }
         let mut start = vec![0u32; n_balls + 1];
         let mut split = vec![0u32; n_balls];
         for b in 0..n_balls {
@@ -819,6 +828,11 @@ impl Csr {
                 g += 1;
             }
         });
+        for &i in extra {
+            entries[f1[i as usize] as usize] = g;
+            f1[i as usize] += 1;
+            g += 1;
+        }
         Csr {
             start,
             split,

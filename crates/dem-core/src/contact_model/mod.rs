@@ -48,10 +48,10 @@ pub(crate) use spring::{Spring, SpringProps};
 macro_rules! contact_model_list {
     ($then:ident ! ( $($args:tt)* )) => {
         $crate::$then! { ( $($args)* )
-            Linear(Linear, LinearProps) linear_bb linear_bw "Linear";
-            Hill(Hill, HillProps) hill_bb hill_bw "Hill";
-            LinearPbond(LinearPbond, LinearPbondProps) pbond_bb pbond_bw "Linear parallel bond";
-            #[cfg(test)] Spring(Spring, SpringProps) spring_bb spring_bw "Test-only normal spring";
+            Linear(Linear, LinearProps) linear_bb linear_bw linear_bm "Linear";
+            Hill(Hill, HillProps) hill_bb hill_bw hill_bm "Hill";
+            LinearPbond(LinearPbond, LinearPbondProps) pbond_bb pbond_bw pbond_bm "Linear parallel bond";
+            #[cfg(test)] Spring(Spring, SpringProps) spring_bb spring_bw spring_bm "Test-only normal spring";
         }
     };
 }
@@ -297,7 +297,7 @@ pub(crate) use columns;
 #[macro_export]
 #[doc(hidden)]
 macro_rules! __model_props {
-    (() $( $(#[$cfg:meta])* $variant:ident($law:ident, $props:ident) $bb:ident $bw:ident $doc:literal; )*) => {
+    (() $( $(#[$cfg:meta])* $variant:ident($law:ident, $props:ident) $bb:ident $bw:ident $bm:ident $doc:literal; )*) => {
         /// The properties of one assignment-table entry, tagged by model name (`model = "hill"`):
         /// one variant per line of [`crate::contact_model_list!`].
         #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -1,6 +1,6 @@
-//! Triangle-mesh walls (issue 11, first slice): reading meshes, the mesh as a rigid wall shape, and
-//! the ball–mesh contact query. Not yet wired into [`Model`](crate::Model); the checklist for that
-//! is at the end of these docs.
+//! Triangle-mesh walls (issue 11): reading meshes, the mesh as a rigid wall shape, the ball–mesh
+//! contact query, and mesh walls in a [`Model`](crate::Model) (see "In a model" below for what is
+//! wired and what is still to do).
 //!
 //! # Storage
 //! A [`MeshWall`] holds a `parry3d-f64` [`TriMesh`] (vertices, triangles and its BVH) in the
@@ -75,37 +75,40 @@
 //! reach (a ball faster than a triangle per step); each previous contact is inherited at most once,
 //! in a fixed order, so the shear history follows the contact across edges deterministically.
 //!
-//! # Wiring into `Model` (checklist for the next slice)
-//! - Contact arrays for ball–mesh contacts: ends (ball id, mesh id, [`MeshFeature`]) plus the
-//!   contact model's state; history carried by [`MeshWall::carry_history`] per (ball, mesh).
-//! - Detection within the Verlet skin: on each neighbour rebuild, query each ball with
-//!   `skin` = the Verlet skin plus a bound on the mesh's travel until the next rebuild, and keep
-//!   the BVH's candidate triangles per ball; each cycle, evaluate the feature predicates on those
-//!   candidates only (a `contacts_among(candidates)` entry point: not in this slice). The bench
-//!   (`examples/mesh_query_bench.rs`) shows the full query is far too dear to run per ball per
-//!   cycle, and that about 30 % of it is parry's BVH walk.
-//! - Rigid motion: velocity and angular velocity about a point ([`MeshWall::move_rigidly`] once
-//!   per step); the wall velocity at a contact point is v + ω × (p − q).
-//! - Servo on the normal force (as for plane walls, along a chosen axis); total force and moment
-//!   on the mesh about its reference point, summed in a fixed order.
-//! - Groups and contact-model assignment like any wall; the time-step estimate including mesh
-//!   contacts.
-//! - Checkpoint: vertices, triangles (local), pose, velocities, weld tolerance, contact state.
-//! - TOML scenario: `[[mesh_walls]] file = …` or `vertices`/`triangles`, `weld_tolerance`,
-//!   pose, velocity, group.
-//! - VTK output of the mesh in its current pose (triangles as a polydata / unstructured grid).
-//! - Python: `Model.add_mesh_wall(path or (vertices, triangles), name=…, group=…, pose=…)`.
+//! # In a model
+//! [`crate::Model::add_mesh_wall`] adds a mesh wall ([`MeshBody`]: the mesh, its group and its
+//! rigid motion, [`crate::Model::set_mesh_motion`]); contacts with it are found, carried and
+//! computed by the `contacts` module (its docs say how: candidates per ball at each rebuild,
+//! contacts among them each cycle, one output slot per ball–mesh pair), for every contact model
+//! of the assignment table; [`crate::Model::mesh_load`] gives the force and moment on it. Done
+//! so far: routing by group, rigid motion (velocity, angular velocity about a reference point;
+//! the surface velocity at a contact point is v + ω × (p − q)), the rebuild rule counting the
+//! mesh's motion, loads and moment, the time-step estimate, strain energy, ball deletion and
+//! reordering. Tests: `model_tests.rs` (six mesh squares give a packing the bits of six plane
+//! walls; a ball sliding across edges and vertices keeps one steady contact and its shear
+//! history; a moving and a spinning plate carry a ball).
 //!
+//! Still to do (issue 11): checkpoints (a model with mesh walls refuses to save, naming why),
+//! a servo on a mesh's normal force, TOML scenarios (`[[mesh_walls]] file = …`), VTK output of
+//! the mesh in its pose, Python's `Model.add_mesh_wall`, the contact table and measurements
+//! (mesh contacts are not listed there yet), the 10⁵-triangle bench, and the per-chunk scratch
+//! of the force pass (allocated each cycle per chunk of pairs).
+
 //! # Dependency
 //! `parry3d-f64` 0.31.1 (`default-features = false`, features `required-features`, `std`, `alloc`): the
 //! f64 build of parry, for the [`TriMesh`] and its BVH (`Bvh::intersect_aabb`). The closest-point
 //! and feature tests are done here, so that the feature predicates are the shared numbers described
 //! above.
 
+mod contacts;
 mod io;
+#[cfg(test)]
+mod model_tests;
 #[cfg(test)]
 mod tests;
 
+pub use contacts::{MeshAcc, MeshBody, MeshContactArray, MeshContacts, MeshSlot};
+pub(crate) use contacts::{NewMeshPairs, forces_ball_mesh};
 pub use io::{SourceLocation, TriangleSoup, WeldTolerance, parse_obj, parse_stl, read_soup, weld};
 
 use crate::error::{Error, Result};
@@ -502,6 +505,40 @@ impl MeshWall {
         })
     }
 
+    /// Rebuilds a wall from its welded local vertices and triangles (as
+    /// [`MeshWall::local_vertex`] and [`MeshWall::triangles`] give them), a pose and the cosine of
+    /// its smooth-crease angle, without welding, so vertex, edge and face ids are kept (for
+    /// checkpoints; `name` names it in errors).
+    pub(crate) fn from_parts(
+        name: &str,
+        verts: Vec<[f64; 3]>,
+        tris: Vec<[u32; 3]>,
+        pose: Isometry3<f64>,
+        smooth_cos: f64,
+    ) -> Result<Self> {
+        let ctx = Ctx {
+            name,
+            from_file: false,
+        };
+        if tris.is_empty() {
+            return Err(ctx.whole("the mesh has no triangles: at least one is needed"));
+        }
+        let nv = verts.len();
+        if let Some(t) = tris.iter().find(|t| t.iter().any(|&i| i as usize >= nv)) {
+            return Err(ctx.whole(format!("triangle {t:?}: a vertex index is >= {nv}")));
+        }
+        let origins = (0..tris.len()).map(SourceLocation::Index).collect();
+        let mut w = Self::build(&ctx, verts, tris, origins, 0.0)?;
+        w.pose = pose;
+        w.smooth_cos = smooth_cos;
+        Ok(w)
+    }
+
+    /// The cosine of the smooth-crease angle (above 1: merging off).
+    pub(crate) fn smooth_cos(&self) -> f64 {
+        self.smooth_cos
+    }
+
     /// The parry mesh (local frame), with its BVH.
     pub fn trimesh(&self) -> &TriMesh {
         &self.trimesh
@@ -645,21 +682,84 @@ impl MeshWall {
         if !(range >= 0.0 && range.is_finite()) {
             return;
         }
-        let c = self
-            .pose
-            .inverse_transform_point(&Point3::from(v3(center)))
-            .coords;
+        let c = self.to_local(center);
+        self.bvh_triangles(&c, range, &mut scratch.tris);
+        self.minima_into(c, radius, range, scratch, out);
+    }
+
+    /// The world point `p` in the mesh's local frame.
+    #[inline]
+    fn to_local(&self, p: [f64; 3]) -> Vec3 {
+        self.pose
+            .inverse_transform_point(&Point3::from(v3(p)))
+            .coords
+    }
+
+    /// The triangles whose bounding boxes meet the cube of half side `range` about the local
+    /// point `c` (parry's BVH), ascending and without repeats.
+    fn bvh_triangles(&self, c: &Vec3, range: f64, tris: &mut Vec<u32>) {
         let r3 = PVec::new(range, range, range);
         let cp = PVec::new(c.x, c.y, c.z);
         let aabb = Aabb::new(cp - r3, cp + r3);
-        let s = scratch;
-        s.tris.clear();
-        s.tris.extend(self.trimesh.bvh().intersect_aabb(&aabb));
+        tris.clear();
+        tris.extend(self.trimesh.bvh().intersect_aabb(&aabb));
+        tris.sort_unstable();
+        tris.dedup();
+    }
+
+    /// The triangles within `range` of the world point `center` (closest-point distance),
+    /// ascending: the candidates a ball keeps between two neighbour rebuilds. Cleared first.
+    pub fn candidates_into(&self, center: [f64; 3], range: f64, out: &mut Vec<u32>) {
+        out.clear();
+        if !(range >= 0.0 && range.is_finite()) {
+            return;
+        }
+        let c = self.to_local(center);
+        self.bvh_triangles(&c, range, out);
+        let r2 = range * range;
+        out.retain(|&t| {
+            let (p, _) = self.closest_on_triangle(t as usize, &c);
+            (c - p).norm_squared() <= r2
+        });
+    }
+
+    /// [`contacts_into`](Self::contacts_into) over the given triangles only (ascending, no
+    /// repeats; e.g. from [`candidates_into`](Self::candidates_into)): the same contacts as the
+    /// full query whenever `candidates` holds every triangle within `radius + skin` of the
+    /// centre.
+    pub fn contacts_among(
+        &self,
+        center: [f64; 3],
+        radius: f64,
+        skin: f64,
+        candidates: &[u32],
+        scratch: &mut MeshScratch,
+        out: &mut Vec<MeshContact>,
+    ) {
+        out.clear();
+        let range = radius + skin;
+        if !(range >= 0.0 && range.is_finite()) || candidates.is_empty() {
+            return;
+        }
+        let c = self.to_local(center);
+        scratch.tris.clear();
+        scratch.tris.extend_from_slice(candidates);
+        self.minima_into(c, radius, range, scratch, out);
+    }
+
+    /// The local minima of the distance within `range` of the local point `c` over the
+    /// triangles in `scratch.tris` (see the module docs), into `out` in the world frame.
+    fn minima_into(
+        &self,
+        c: Vec3,
+        radius: f64,
+        range: f64,
+        s: &mut MeshScratch,
+        out: &mut Vec<MeshContact>,
+    ) {
         if s.tris.is_empty() {
             return;
         }
-        s.tris.sort_unstable();
-        s.tris.dedup();
         s.found.clear();
         s.edges.clear();
         s.verts.clear();
@@ -861,41 +961,65 @@ impl MeshWall {
         current: &[MeshContact],
         reach: f64,
     ) -> Vec<Option<usize>> {
-        let mut taken = vec![false; previous.len()];
+        let mut out = Vec::new();
+        self.carry_with(
+            previous.len(),
+            |i| (previous[i].feature, previous[i].point),
+            current,
+            reach,
+            &mut Vec::new(),
+            &mut out,
+        );
+        out
+    }
+
+    /// [`carry_history`](Self::carry_history) with the previous contacts given by their count
+    /// and a function returning each one's (feature, point), into `out` (cleared first), with
+    /// `taken` as scratch: no allocation once the buffers have grown.
+    pub(crate) fn carry_with(
+        &self,
+        n_previous: usize,
+        previous: impl Fn(usize) -> (MeshFeature, [f64; 3]),
+        current: &[MeshContact],
+        reach: f64,
+        taken: &mut Vec<bool>,
+        out: &mut Vec<Option<usize>>,
+    ) {
+        out.clear();
+        taken.clear();
+        taken.resize(n_previous, false);
         let dist = |a: &[f64; 3], b: &[f64; 3]| {
             ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
         };
-        current
-            .iter()
-            .map(|c| {
-                let (cv, cn) = self.feature_vertices(c.feature);
-                let mut best: Option<(u8, f64, usize)> = None;
-                for (i, p) in previous.iter().enumerate() {
-                    if taken[i] {
+        for c in current {
+            let (cv, cn) = self.feature_vertices(c.feature);
+            let mut best: Option<(u8, f64, usize)> = None;
+            for (i, seen) in taken.iter().enumerate() {
+                if *seen {
+                    continue;
+                }
+                let (pf, pp) = previous(i);
+                let d = dist(&c.point, &pp);
+                let rank = if pf == c.feature {
+                    0
+                } else {
+                    let (pv, pn) = self.feature_vertices(pf);
+                    if cv[..cn].iter().any(|v| pv[..pn].contains(v)) {
+                        1
+                    } else if d <= reach {
+                        2
+                    } else {
                         continue;
                     }
-                    let d = dist(&c.point, &p.point);
-                    let rank = if p.feature == c.feature {
-                        0
-                    } else {
-                        let (pv, pn) = self.feature_vertices(p.feature);
-                        if cv[..cn].iter().any(|v| pv[..pn].contains(v)) {
-                            1
-                        } else if d <= reach {
-                            2
-                        } else {
-                            continue;
-                        }
-                    };
-                    if best.is_none_or(|b| (rank, d) < (b.0, b.1)) {
-                        best = Some((rank, d, i));
-                    }
+                };
+                if best.is_none_or(|b| (rank, d) < (b.0, b.1)) {
+                    best = Some((rank, d, i));
                 }
-                best.map(|b| {
-                    taken[b.2] = true;
-                    b.2
-                })
-            })
-            .collect()
+            }
+            out.push(best.map(|b| {
+                taken[b.2] = true;
+                b.2
+            }));
+        }
     }
 }

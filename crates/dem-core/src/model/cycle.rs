@@ -194,6 +194,7 @@ impl Model {
             self.detect.wall_moved += w.surface_speed() * dt;
             w.advance(dt);
         }
+        self.move_meshes(dt);
     }
 
     /// Stage 3: contact detection (the Verlet-skin [`rebuild`](Model::rebuild)) when an edit
@@ -456,9 +457,62 @@ impl Model {
             }
         });
         self.wall_loads = loads;
+        // The ball–mesh pairs: one output slot each, after every contact array's.
+        let skin = self.detect.skin;
+        let meshes = &self.meshes;
+        let mut mloads = std::mem::take(&mut self.mesh_loads);
+        mloads.clear();
+        mloads.resize(meshes.len(), MeshAcc::default());
+        let mut mbad: Option<(u32, u32)> = None;
+        crate::for_each_mesh_array!(self.mesh_contacts, |a, L| {
+            let n = a.len();
+            let (o, rest) = std::mem::take(&mut out).split_at_mut(n);
+            out = rest;
+            let (w, wrest) = if E {
+                std::mem::take(&mut work).split_at_mut(n)
+            } else {
+                (&mut [][..], &mut [][..])
+            };
+            work = wrest;
+            let rep = crate::mesh::forces_ball_mesh::<L, E>(
+                a,
+                balls,
+                meshes,
+                skin,
+                dt,
+                o,
+                w,
+                &mut mloads,
+                ratio,
+            );
+            if let (Some(c), None, None) = (rep.first_overlap, bad, mbad) {
+                mbad = Some(a.keys[c]);
+            }
+            if E {
+                let (s, d) = det_sum2(w);
+                slip += s;
+                dash += d;
+            }
+        });
+        self.mesh_loads = mloads;
         if E {
             self.energy.slip += slip;
             self.energy.dashpot += dash;
+        }
+        if let (None, Some((i, m))) = (bad, mbad) {
+            let iu = i as usize;
+            let deepest = self
+                .mesh_contacts_of(iu, m as usize)
+                .into_iter()
+                .fold(0.0f64, |a, g| a.max(-g));
+            return Err(Error::Unstable {
+                kind: Instability::ExcessiveOverlap,
+                cycle: self.cycle + 1,
+                detail: format!(
+                    "contact between ball id {} and mesh wall `{}` overlaps {deepest:e} m, more than {} × the radius {:e} m",
+                    self.balls.id[iu], self.meshes[m as usize].name, ratio, self.balls.radius[iu]
+                ),
+            });
         }
         if let Some((bb, i, j, ov)) = bad {
             let ri = self.balls.radius[i as usize];
@@ -550,6 +604,9 @@ impl Model {
         let mut e = 0.0;
         for_each_contact_array_ref!(self.contacts, |a, _bb, L| {
             e += det_sum(a.len(), |c| L::strain_energy(&a.state[c]));
+        });
+        crate::for_each_mesh_array_ref!(self.mesh_contacts, |a, L| {
+            e += a.strain_energy();
         });
         e
     }

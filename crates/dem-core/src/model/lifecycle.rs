@@ -74,6 +74,7 @@ impl Model {
                 .map(|(p, _)| *p),
         );
         new.merge_into(&mut self.contacts, false);
+        self.detect_mesh_pairs(skin);
         self.detect.pos_at_build.clone_from(&self.balls.pos);
         self.detect.wall_moved = 0.0;
         self.detect.rebuilds += 1;
@@ -110,13 +111,17 @@ impl Model {
             }
             resort(a, bb);
         });
+        crate::for_each_mesh_array!(self.mesh_contacts, |a, L| {
+            a.renumber_balls(&inv);
+        });
         self.rebuild_id_index();
     }
 
     /// Called whenever the set of contacts changed: the CSR and output buffers follow.
     pub(crate) fn after_contacts_changed(&mut self) {
-        self.csr = Csr::build(self.balls.len(), &self.contacts);
-        let n = self.contacts.len();
+        let mesh_balls = self.mesh_contacts.balls();
+        self.csr = Csr::build(self.balls.len(), &self.contacts, &mesh_balls);
+        let n = self.contacts.len() + mesh_balls.len();
         self.out.resize(n, ContactOut::default());
         if self.params.energy_tracking {
             self.work.resize(n, [0.0; 2]);

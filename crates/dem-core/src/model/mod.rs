@@ -3,6 +3,8 @@
 //! - this file: the model's state ([`Model`]), construction, parameters and threads, groups and
 //!   ids, and editing balls;
 //! - [`walls`](self::walls): walls, vessels and servos;
+//! - [`meshes`](self::meshes): mesh walls, their motion and loads, and the detection of ball–mesh
+//!   pairs;
 //! - [`routes`](self::routes): the assignment table, its routes, and the routing of new contacts;
 //! - [`lifecycle`](self::lifecycle): contact detection's rebuild, the locality reorder, contacts
 //!   within a gap, preparation;
@@ -33,6 +35,7 @@ use crate::error::{Error, Instability, Result};
 use crate::for_each_contact_array;
 use crate::for_each_contact_array_ref;
 use crate::math::{Vec3, v3};
+use crate::mesh::{MeshAcc, MeshBody, MeshContacts};
 use crate::params::{SimParams, TimeStep};
 use crate::rng::Rng;
 use crate::servo::Servo;
@@ -48,6 +51,7 @@ mod history;
 #[cfg(test)]
 mod index_tests;
 mod lifecycle;
+mod meshes;
 mod routes;
 mod stages;
 #[cfg(test)]
@@ -132,6 +136,14 @@ pub struct Model {
     pub(crate) work: Vec<[f64; 2]>,
     /// What the balls did to each wall in the last force pass.
     pub(crate) wall_loads: Vec<WallAcc>,
+    /// The mesh walls (see [`meshes`](self::meshes)).
+    pub(crate) meshes: Vec<MeshBody>,
+    /// The ball–mesh pairs of every contact model.
+    pub(crate) mesh_contacts: MeshContacts,
+    /// What the balls did to each mesh wall in the last force pass.
+    pub(crate) mesh_loads: Vec<MeshAcc>,
+    /// Route of each (ball group, mesh) pair, as `routes_bw` for walls.
+    pub(crate) routes_bm: Vec<u32>,
     pub(crate) pool: Option<Arc<rayon::ThreadPool>>,
     pub(crate) dt_limit: (f64, u64),
     /// Scratch: each contact's stiffness row for the time-step estimate (global contact order).
@@ -187,6 +199,10 @@ impl Model {
             out: Vec::new(),
             work: Vec::new(),
             wall_loads: Vec::new(),
+            meshes: Vec::new(),
+            mesh_contacts: MeshContacts::default(),
+            mesh_loads: Vec::new(),
+            routes_bm: Vec::new(),
             stiff_rows: Vec::new(),
             stage_times: None,
             pool: None,
@@ -373,6 +389,9 @@ impl Model {
                     k.1 = map[k.1 as usize];
                 }
             }
+        });
+        crate::for_each_mesh_array!(self.mesh_contacts, |a, L| {
+            a.renumber_balls(&map);
         });
         self.rebuild_id_index();
         self.after_contacts_changed();

@@ -62,6 +62,7 @@ impl Model {
                 }
             }
         }
+        self.routes_bm = self.mesh_routes();
     }
 
     pub(super) fn pair_info(&self, i: usize, j: usize) -> PairInfo {

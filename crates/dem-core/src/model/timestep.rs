@@ -16,7 +16,7 @@ impl Model {
         let n = self.balls.len();
         let c = &self.contacts;
         // Every row is overwritten below, so only a grown buffer is initialised.
-        rows.resize(c.len(), StiffRow::default());
+        rows.resize(c.len() + self.mesh_contacts.len(), StiffRow::default());
         let (balls, walls) = (&self.balls, &self.walls);
         // Each array's rows, in the arrays' fixed order (the order `Csr::build` numbers them).
         let mut rest: &mut [StiffRow] = &mut rows;
@@ -39,6 +39,11 @@ impl Model {
                     }
                 }
             });
+        });
+        crate::for_each_mesh_array_ref!(self.mesh_contacts, |a, L| {
+            let (rs, tail) = std::mem::take(&mut rest).split_at_mut(a.len());
+            rest = tail;
+            a.rows(balls, rs);
         });
         let mut kt = vec![Vec3::zeros(); n];
         let mut kr = vec![Vec3::zeros(); n];

@@ -26,6 +26,8 @@ use crate::for_each_contact_array_ref;
 use crate::math::Vec3;
 use crate::model::Model;
 use hdf5::types::VarLenUnicode;
+
+mod mesh;
 use std::path::Path;
 
 const FORMAT: &str = "pavegrid-checkpoint";
@@ -225,6 +227,7 @@ impl Model {
         if let Some(e) = err {
             return Err(e);
         }
+        mesh::write(self, g, &self.out[off..])?;
         let nw = self.walls.len();
         let mut wl = ndarray::Array2::<f64>::zeros((nw, 7));
         for w in 0..nw {
@@ -430,6 +433,7 @@ impl Model {
             .map_err(&e)?;
         m.history.rows = hist.rows().into_iter().map(|r| r.to_vec()).collect();
 
+        outs.extend(mesh::read(&mut m, g, path)?);
         m.rebuild_id_index();
         m.after_contacts_changed();
         m.out = outs;

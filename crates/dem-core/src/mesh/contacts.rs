@@ -1,0 +1,624 @@
+//! Mesh walls in a model: the wall with its motion ([`MeshBody`]), the ball–mesh pairs of each
+//! contact model ([`MeshContactArray`], one per line of [`crate::contact_model_list!`]) and their
+//! force pass.
+//!
+//! # Pairs, candidates and contacts
+//! At each neighbour rebuild every ball routed to a mesh (by the assignment table, the ball's
+//! group against the mesh's group) keeps the triangles within `radius + 2 · skin` of its centre
+//! ([`MeshWall::candidates_into`]); a ball with candidates is a **pair** (ball, mesh). Between
+//! rebuilds a ball moves less than the skin relative to every surface (the rebuild rule counts the
+//! meshes' motion with the walls'), so each cycle the pair's contacts — the local minima of the
+//! distance within `radius + skin` ([`MeshWall::contacts_among`]) — are found among its candidates
+//! alone, with the same result as the full query. A contact with a positive gap carries no force
+//! (as a plane wall's contact within the skin), but counts in the time-step estimate.
+//!
+//! Each cycle a pair's contacts take over the states of the last cycle's by
+//! [`MeshWall::carry_history`]'s rule (same feature, else a neighbouring feature, else the
+//! nearest point within the ball radius), so shear history follows a contact across edges; a
+//! contact with no predecessor starts from the pair's fresh state. Mesh contacts are dry: a wet
+//! bridge or a bond does not form against a mesh (nothing makes one), and a pair whose ball has no
+//! candidate at a rebuild is dropped with its history.
+//!
+//! # Output and sums
+//! A pair writes **one** output slot (after every contact array's slots): the sum of its contacts'
+//! forces and moments in feature order, so the balls gather mesh loads through the same CSR list
+//! as any contact (a pair is one entry, as end 1). Each mesh's load (force, moment about its
+//! reference point, normal force, Σ k_n, power) is summed per chunk of [`MESH_CHUNK`] pairs and
+//! the chunk sums are added in chunk order: the same bits at any thread count.
+
+use super::{MeshContact, MeshFeature, MeshScratch, MeshWall};
+use crate::body::BallStore;
+use crate::contact::{ContactKernel, ContactOut, KernelReport, StiffRow, stiff_row, write_out};
+use crate::contact_model::{ContactLaw, Kinematics};
+use crate::error::{Error, Result, check_finite3};
+use crate::math::{Vec3, arr, v3};
+use rayon::prelude::*;
+
+/// Ball–mesh pairs per parallel chunk (fixed, so the per-chunk mesh loads, added in chunk order,
+/// do not depend on the thread count).
+pub(crate) const MESH_CHUNK: usize = 64;
+
+/// A mesh wall of a model: its shape and pose, group, and rigid motion.
+#[derive(Debug, Clone)]
+pub struct MeshBody {
+    /// Name (unique among the model's mesh walls).
+    pub name: String,
+    /// Group name used by the contact-model assignment table.
+    pub group: String,
+    pub(crate) wall: MeshWall,
+    /// Translational velocity (m/s).
+    pub(crate) velocity: [f64; 3],
+    /// Angular velocity about `about` (rad/s).
+    pub(crate) angular_velocity: [f64; 3],
+    /// The reference point (world, m): the centre of rotation and of the reported moment; it
+    /// moves with the mesh.
+    pub(crate) about: [f64; 3],
+    /// Translation since the mesh was added (m).
+    pub(crate) displacement: [f64; 3],
+    /// The largest distance of a vertex from `about` (m); constant under the rigid motion.
+    pub(crate) arm: f64,
+}
+
+impl MeshBody {
+    /// A mesh wall at rest whose reference point is the mean of its vertices (world).
+    pub(crate) fn new(name: &str, group: &str, wall: MeshWall) -> Result<Self> {
+        if name.is_empty() {
+            return Err(Error::invalid(
+                "mesh_wall.name",
+                "\"\"",
+                "must be a non-empty name",
+            ));
+        }
+        let nv = wall.num_vertices().max(1) as f64;
+        let mut c = [0.0; 3];
+        for v in 0..wall.num_vertices() as u32 {
+            let p = wall.world_vertex(v);
+            (0..3).for_each(|k| c[k] += p[k] / nv);
+        }
+        let mut b = MeshBody {
+            name: name.into(),
+            group: group.into(),
+            wall,
+            velocity: [0.0; 3],
+            angular_velocity: [0.0; 3],
+            about: c,
+            displacement: [0.0; 3],
+            arm: 0.0,
+        };
+        b.arm = b.arm_about(c);
+        Ok(b)
+    }
+
+    fn arm_about(&self, q: [f64; 3]) -> f64 {
+        (0..self.wall.num_vertices() as u32)
+            .map(|v| (v3(self.wall.world_vertex(v)) - v3(q)).norm())
+            .fold(0.0, f64::max)
+    }
+
+    /// Sets the rigid motion: velocity (m/s) and angular velocity (rad/s) about the world point
+    /// `about` (m), which then moves with the mesh.
+    pub(crate) fn set_motion(
+        &mut self,
+        velocity: [f64; 3],
+        angular_velocity: [f64; 3],
+        about: [f64; 3],
+    ) -> Result<()> {
+        check_finite3("mesh_wall.velocity", velocity)?;
+        check_finite3("mesh_wall.angular_velocity", angular_velocity)?;
+        check_finite3("mesh_wall.about", about)?;
+        self.velocity = velocity;
+        self.angular_velocity = angular_velocity;
+        if about != self.about {
+            self.about = about;
+            self.arm = self.arm_about(about);
+        }
+        Ok(())
+    }
+
+    /// The mesh (shape and current pose).
+    pub fn wall(&self) -> &MeshWall {
+        &self.wall
+    }
+    /// Translational velocity (m/s).
+    pub fn velocity(&self) -> [f64; 3] {
+        self.velocity
+    }
+    /// Angular velocity about [`MeshBody::about`] (rad/s).
+    pub fn angular_velocity(&self) -> [f64; 3] {
+        self.angular_velocity
+    }
+    /// The reference point (world, m): centre of rotation and of [`crate::Model::mesh_moment`].
+    pub fn about(&self) -> [f64; 3] {
+        self.about
+    }
+    /// Translation since the mesh was added (m).
+    pub fn displacement(&self) -> [f64; 3] {
+        self.displacement
+    }
+
+    fn spinning(&self) -> bool {
+        self.angular_velocity != [0.0; 3]
+    }
+
+    /// Moves the mesh by its motion over `dt`.
+    pub(crate) fn advance(&mut self, dt: f64) {
+        let d = self.velocity.map(|v| v * dt);
+        if self.spinning() {
+            self.wall
+                .move_rigidly(d, self.angular_velocity.map(|w| w * dt), self.about);
+        } else {
+            self.wall.move_rigidly(d, [0.0; 3], self.about);
+        }
+        (0..3).for_each(|k| {
+            self.about[k] += d[k];
+            self.displacement[k] += d[k];
+        });
+    }
+
+    /// A bound of the speed of any point of the surface (m/s): |v| + |ω| · arm.
+    pub(crate) fn surface_speed(&self) -> f64 {
+        v3(self.velocity).norm() + v3(self.angular_velocity).norm() * self.arm
+    }
+
+    /// The velocity of the mesh surface at world point `p` (m/s).
+    #[inline]
+    fn velocity_at(&self, p: &Vec3) -> Vec3 {
+        let v = v3(self.velocity);
+        if self.spinning() {
+            v + v3(self.angular_velocity).cross(&(p - v3(self.about)))
+        } else {
+            v
+        }
+    }
+}
+
+/// One contact of a ball–mesh pair, as the last force pass left it.
+#[derive(Debug, Clone, Copy)]
+pub struct MeshSlot<S> {
+    /// The feature the contact point lies on.
+    pub feature: MeshFeature,
+    /// The contact point on the mesh (world, m).
+    pub point: [f64; 3],
+    /// Unit normal from the ball centre towards the mesh.
+    pub normal: [f64; 3],
+    /// Gap (m): < 0 in overlap.
+    pub gap: f64,
+    /// The contact model's state.
+    pub state: S,
+}
+
+/// The ball–mesh pairs of one contact model, sorted by (ball index, mesh index).
+#[derive(Debug, Clone)]
+pub struct MeshContactArray<L: ContactLaw> {
+    /// (ball index, mesh index).
+    pub keys: Vec<(u32, u32)>,
+    /// Assignment-table row that created the pair.
+    pub entry: Vec<u32>,
+    /// The state a new contact of the pair starts from.
+    pub(crate) fresh: Vec<L::State>,
+    /// Pair k's candidate triangles are `cands[cand_start[k]..cand_start[k + 1]]`.
+    pub(crate) cand_start: Vec<u32>,
+    pub(crate) cands: Vec<u32>,
+    /// Each pair's contacts, in feature order.
+    pub slots: Vec<Vec<MeshSlot<L::State>>>,
+}
+
+impl<L: ContactLaw> Default for MeshContactArray<L> {
+    fn default() -> Self {
+        MeshContactArray {
+            keys: Vec::new(),
+            entry: Vec::new(),
+            fresh: Vec::new(),
+            cand_start: vec![0],
+            cands: Vec::new(),
+            slots: Vec::new(),
+        }
+    }
+}
+
+/// A pair found at a rebuild: (key, table row, fresh state, candidate triangles).
+pub(crate) type NewPair<S> = ((u32, u32), u32, S, Vec<u32>);
+
+impl<L: ContactLaw> MeshContactArray<L> {
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.keys.len()
+    }
+    /// True when there is no pair.
+    pub fn is_empty(&self) -> bool {
+        self.keys.is_empty()
+    }
+    /// Number of contacts (of all pairs) after the last force pass.
+    pub fn contact_count(&self) -> usize {
+        self.slots.iter().map(Vec::len).sum()
+    }
+
+    /// Replaces the pairs by `new` (sorted by key): a pair that existed before with the same key
+    /// and table row keeps its contacts (and so their history).
+    pub(crate) fn rebuild_from(&mut self, new: Vec<NewPair<L::State>>) {
+        let mut old_slots = std::mem::take(&mut self.slots);
+        let old_keys = std::mem::take(&mut self.keys);
+        let old_entry = std::mem::take(&mut self.entry);
+        self.fresh.clear();
+        self.cand_start.clear();
+        self.cand_start.push(0);
+        self.cands.clear();
+        let mut p = 0;
+        for (key, row, fresh, cands) in new {
+            while p < old_keys.len() && old_keys[p] < key {
+                p += 1;
+            }
+            let slots = if p < old_keys.len() && old_keys[p] == key && old_entry[p] == row {
+                std::mem::take(&mut old_slots[p])
+            } else {
+                Vec::new()
+            };
+            self.keys.push(key);
+            self.entry.push(row);
+            self.fresh.push(fresh);
+            self.cands.extend_from_slice(&cands);
+            self.cand_start.push(self.cands.len() as u32);
+            self.slots.push(slots);
+        }
+    }
+
+    /// Renumbers the balls (`map[old] = new`, `u32::MAX`: deleted, its pairs dropped) and
+    /// re-sorts the pairs.
+    pub(crate) fn renumber_balls(&mut self, map: &[u32]) {
+        let mut idx: Vec<usize> = (0..self.len())
+            .filter(|&k| map[self.keys[k].0 as usize] != u32::MAX)
+            .collect();
+        let key = |k: usize| (map[self.keys[k].0 as usize], self.keys[k].1);
+        idx.sort_by_key(|&k| key(k));
+        let keys = idx.iter().map(|&k| key(k)).collect();
+        let entry = idx.iter().map(|&k| self.entry[k]).collect();
+        let fresh = idx.iter().map(|&k| self.fresh[k]).collect();
+        let mut cand_start = vec![0u32];
+        let mut cands = Vec::new();
+        for &k in &idx {
+            let r = self.cand_start[k] as usize..self.cand_start[k + 1] as usize;
+            cands.extend_from_slice(&self.cands[r]);
+            cand_start.push(cands.len() as u32);
+        }
+        let slots = idx
+            .iter()
+            .map(|&k| std::mem::take(&mut self.slots[k]))
+            .collect();
+        *self = MeshContactArray {
+            keys,
+            entry,
+            fresh,
+            cand_start,
+            cands,
+            slots,
+        };
+    }
+
+    /// Elastic strain energy of every contact (J), in pair order.
+    pub(crate) fn strain_energy(&self) -> f64 {
+        self.slots
+            .iter()
+            .map(|s| s.iter().map(|c| L::strain_energy(&c.state)).sum::<f64>())
+            .sum()
+    }
+
+    /// The time-step estimate's row of each pair: the sum of its contacts' rows.
+    pub(crate) fn rows(&self, balls: &BallStore, out: &mut [StiffRow]) {
+        for ((&(i, _), slots), row) in self.keys.iter().zip(&self.slots).zip(out.iter_mut()) {
+            let r = balls.radius[i as usize];
+            let mut acc = StiffRow::default();
+            for c in slots {
+                let x = stiff_row(&L::stiffness(&c.state), &v3(c.normal), r + 0.5 * c.gap, 0.0);
+                acc.trans += x.trans;
+                acc.rot1 += x.rot1;
+            }
+            *row = acc;
+        }
+    }
+}
+
+/// What the balls do to one mesh wall in a force pass.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct MeshAcc {
+    /// Total force on the mesh (N).
+    pub force: Vec3,
+    /// Total moment on the mesh about its reference point (N·m).
+    pub moment: Vec3,
+    /// Σ F_c·n̂_c over its contacts (compressive > 0) (N).
+    pub normal_force: f64,
+    /// Σ k_n of the active contacts (N/m).
+    pub kn: f64,
+    /// Number of active contacts.
+    pub contacts: u32,
+    /// Σ F_c·v_mesh (W).
+    pub power: f64,
+}
+
+impl MeshAcc {
+    fn add(&mut self, o: &MeshAcc) {
+        self.force += o.force;
+        self.moment += o.moment;
+        self.normal_force += o.normal_force;
+        self.kn += o.kn;
+        self.contacts += o.contacts;
+        self.power += o.power;
+    }
+}
+
+/// Per-chunk buffers of the mesh force pass.
+#[derive(Default)]
+struct Scratch<S> {
+    query: MeshScratch,
+    found: Vec<MeshContact>,
+    taken: Vec<bool>,
+    from: Vec<Option<usize>>,
+    next: Vec<MeshSlot<S>>,
+}
+
+/// The force pass over one model's ball–mesh pairs, in parallel chunks of [`MESH_CHUNK`]: each
+/// pair finds its contacts among its candidates, carries their history, runs the law on each and
+/// writes the sum to its output slot; each chunk sums the mesh loads, added to `loads` in chunk
+/// order. Reports the first pair with a contact overlapping beyond `ratio` × the ball radius.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn forces_ball_mesh<L: ContactKernel, const ENERGY: bool>(
+    pairs: &mut MeshContactArray<L>,
+    balls: &BallStore,
+    meshes: &[MeshBody],
+    skin: f64,
+    dt: f64,
+    out: &mut [ContactOut],
+    work: &mut [[f64; 2]],
+    loads: &mut [MeshAcc],
+    ratio: f64,
+) -> KernelReport {
+    let n = pairs.keys.len();
+    let nm = meshes.len();
+    if n == 0 || nm == 0 {
+        return KernelReport::default();
+    }
+    let (keys, fresh, cand_start, cands) =
+        (&pairs.keys, &pairs.fresh, &pairs.cand_start, &pairs.cands);
+    let mut partial = vec![MeshAcc::default(); n.div_ceil(MESH_CHUNK) * nm];
+    let body = |c0: usize,
+                sl: &mut [Vec<MeshSlot<L::State>>],
+                os: &mut [ContactOut],
+                mut ws: Option<&mut [[f64; 2]]>,
+                acc: &mut [MeshAcc]|
+     -> usize {
+        let mut bad = usize::MAX;
+        let mut s = Scratch::<L::State>::default();
+        for (k, (slots, o)) in sl.iter_mut().zip(os.iter_mut()).enumerate() {
+            let pk = c0 + k;
+            let (i, m) = (keys[pk].0 as usize, keys[pk].1 as usize);
+            let mb = &meshes[m];
+            let r = balls.radius[i];
+            let x = balls.pos[i];
+            let cand = &cands[cand_start[pk] as usize..cand_start[pk + 1] as usize];
+            mb.wall
+                .contacts_among(arr(&x), r, skin, cand, &mut s.query, &mut s.found);
+            mb.wall.carry_with(
+                slots.len(),
+                |q| (slots[q].feature, slots[q].point),
+                &s.found,
+                r,
+                &mut s.taken,
+                &mut s.from,
+            );
+            s.next.clear();
+            *o = ContactOut::default();
+            let mut first = true;
+            let mut energy = [0.0f64; 2];
+            let a = &mut acc[m];
+            for (c, from) in s.found.iter().zip(&s.from) {
+                let mut st = match from {
+                    Some(q) => slots[*q].state,
+                    None => fresh[pk],
+                };
+                let nv = -v3(c.normal);
+                let gap = c.distance - r;
+                let p = v3(c.point);
+                let wall_vel = mb.velocity_at(&p);
+                let open = L::open_update(&mut st, gap);
+                if !open {
+                    let rc1 = nv * (r + 0.5 * gap);
+                    let vc1 = balls.vel[i] + balls.spin[i].cross(&rc1);
+                    let spin = if mb.spinning() {
+                        v3(mb.angular_velocity) - balls.spin[i]
+                    } else {
+                        -balls.spin[i]
+                    };
+                    let kin = Kinematics {
+                        n: nv,
+                        gap,
+                        vel: wall_vel - vc1,
+                        spin,
+                        dt,
+                    };
+                    let lo = L::force::<ENERGY>(&mut st, &kin);
+                    if first {
+                        write_out(o, &lo, &rc1, &Vec3::zeros());
+                        first = false;
+                    } else {
+                        o.force += lo.force;
+                        o.moment1 += rc1.cross(&(-lo.force)) - lo.moment;
+                    }
+                    if ENERGY {
+                        energy[0] += lo.slip;
+                        energy[1] += lo.dashpot;
+                    }
+                    a.force += lo.force;
+                    a.moment += (p - v3(mb.about)).cross(&lo.force) + lo.moment;
+                    a.normal_force += lo.force.dot(&nv);
+                    a.power += lo.force.dot(&wall_vel);
+                    if L::active(&st) {
+                        a.kn += L::stiffness(&st).kn;
+                        a.contacts += 1;
+                    }
+                    if -gap > ratio * r && L::check_overlap(&st) && bad == usize::MAX {
+                        bad = pk;
+                    }
+                }
+                s.next.push(MeshSlot {
+                    feature: c.feature,
+                    point: c.point,
+                    normal: arr(&nv),
+                    gap,
+                    state: st,
+                });
+            }
+            if ENERGY && let Some(w) = ws.as_deref_mut() {
+                w[k] = energy;
+            }
+            slots.clear();
+            slots.extend_from_slice(&s.next);
+        }
+        bad
+    };
+    let first = if ENERGY {
+        pairs
+            .slots
+            .par_chunks_mut(MESH_CHUNK)
+            .zip(out.par_chunks_mut(MESH_CHUNK))
+            .zip(work.par_chunks_mut(MESH_CHUNK))
+            .zip(partial.par_chunks_mut(nm))
+            .enumerate()
+            .map(|(ci, (((sl, os), ws), acc))| body(ci * MESH_CHUNK, sl, os, Some(ws), acc))
+            .min()
+    } else {
+        pairs
+            .slots
+            .par_chunks_mut(MESH_CHUNK)
+            .zip(out.par_chunks_mut(MESH_CHUNK))
+            .zip(partial.par_chunks_mut(nm))
+            .enumerate()
+            .map(|(ci, ((sl, os), acc))| body(ci * MESH_CHUNK, sl, os, None, acc))
+            .min()
+    };
+    for chunk in partial.chunks(nm) {
+        for (l, p) in loads.iter_mut().zip(chunk) {
+            l.add(p);
+        }
+    }
+    KernelReport {
+        first_overlap: first.filter(|&b| b != usize::MAX),
+    }
+}
+
+/// Generates [`MeshContacts`] from [`crate::contact_model_list!`].
+#[macro_export]
+#[doc(hidden)]
+macro_rules! __mesh_arrays {
+    (() $( $(#[$cfg:meta])* $variant:ident($law:ident, $props:ident) $bb:ident $bw:ident $bm:ident $doc:literal; )*) => {
+        /// The ball–mesh pairs of a model: one array per line of [`crate::contact_model_list!`].
+        #[derive(Debug, Clone, Default)]
+        pub struct MeshContacts {
+            $(
+                $(#[$cfg])*
+                #[doc = concat!($doc, ", ball-mesh.")]
+                pub $bm: MeshContactArray<$crate::contact_model::$law>,
+            )*
+        }
+
+        /// Pairs found at a rebuild, one list per model, routed by their row's props.
+        #[derive(Default)]
+        pub(crate) struct NewMeshPairs {
+            $( $(#[$cfg])* $bm: Vec<NewPair<<$crate::contact_model::$law as ContactLaw>::State>>, )*
+        }
+
+        impl NewMeshPairs {
+            /// Adds pair `key` made by table row `row` (`props`).
+            pub(crate) fn push(
+                &mut self,
+                props: &$crate::contact_model::ModelProps,
+                key: (u32, u32),
+                row: u32,
+                pair: &$crate::contact_model::PairInfo,
+                cands: Vec<u32>,
+            ) {
+                match props {
+                    $(
+                        $(#[$cfg])*
+                        $crate::contact_model::ModelProps::$variant(p) => self.$bm.push((
+                            key,
+                            row,
+                            $crate::contact_model::$law::new_state(p, pair),
+                            cands,
+                        )),
+                    )*
+                }
+            }
+            /// Replaces the pairs of `c` by these (sorted by key per model).
+            pub(crate) fn replace(self, c: &mut MeshContacts) {
+                $(
+                    $(#[$cfg])*
+                    {
+                        let mut v = self.$bm;
+                        v.sort_by_key(|x| x.0);
+                        c.$bm.rebuild_from(v);
+                    }
+                )*
+            }
+        }
+    };
+}
+crate::contact_model_list!(__mesh_arrays!());
+
+/// Applies `$body` to every ball–mesh array in the order of [`crate::contact_model_list!`],
+/// binding the array to `$arr` and the law type to `$law`.
+#[macro_export]
+#[doc(hidden)]
+macro_rules! for_each_mesh_array {
+    ($contacts:expr, |$arr:ident, $law:ident| $body:block) => {
+        $crate::contact_model_list!(__each_mesh_array!(__borrow_mut ($contacts) $arr $law $body))
+    };
+}
+
+/// Same as [`for_each_mesh_array!`] with shared references.
+#[macro_export]
+#[doc(hidden)]
+macro_rules! for_each_mesh_array_ref {
+    ($contacts:expr, |$arr:ident, $law:ident| $body:block) => {
+        $crate::contact_model_list!(__each_mesh_array!(__borrow_ref ($contacts) $arr $law $body))
+    };
+}
+
+/// The expansion of [`for_each_mesh_array!`].
+#[macro_export]
+#[doc(hidden)]
+macro_rules! __each_mesh_array {
+    (($borrow:ident ($contacts:expr) $arr:ident $lawv:ident $body:block)
+     $( $(#[$cfg:meta])* $variant:ident($law:ident, $props:ident) $bb:ident $bw:ident $bm:ident $doc:literal; )*) => {{
+        $(
+            $(#[$cfg])*
+            {
+                #[allow(dead_code)]
+                type $lawv = $crate::contact_model::$law;
+                let $arr = $crate::$borrow!($contacts.$bm);
+                $body
+            }
+        )*
+    }};
+}
+
+impl MeshContacts {
+    /// Number of pairs (output slots) over every model.
+    pub fn len(&self) -> usize {
+        let mut n = 0;
+        for_each_mesh_array_ref!(self, |a, L| {
+            n += a.len();
+        });
+        n
+    }
+    /// True when there is no pair.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// The ball index of every pair, in the global order of the output slots.
+    pub(crate) fn balls(&self) -> Vec<u32> {
+        let mut v = Vec::with_capacity(self.len());
+        for_each_mesh_array_ref!(self, |a, L| {
+            v.extend(a.keys.iter().map(|k| k.0));
+        });
+        v
+    }
+}
