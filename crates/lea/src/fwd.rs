@@ -185,7 +185,13 @@ impl BasinPlan {
             0.0
         };
         let l_max = length_scale.max(a);
-        crate::solver::check_grid_size(m_cut, a + r_max, acc.nodes_per_panel, "fwd.offsets", 0.0)?;
+        crate::solver::check_grid_size(
+            m_cut,
+            a + r_max,
+            acc.nodes_per_panel,
+            || "fwd.offsets",
+            0.0,
+        )?;
         let grid = if m_cut > 0.0 {
             Grid::new(a + r_max, m_cut, l_max, acc.nodes_per_panel)
         } else {

@@ -135,17 +135,18 @@ impl Grid {
 const MAX_NODES: f64 = 4e6;
 
 /// Errors out before building a grid of more than [`MAX_NODES`] nodes.
-pub(crate) fn check_grid_size(
+/// `what` names the batch or point in the message (formatted only on error).
+pub(crate) fn check_grid_size<S: Into<String>>(
     m_cut: f64,
     r_osc: f64,
     nodes_per_panel: usize,
-    what: &str,
+    what: impl FnOnce() -> S,
     z: f64,
 ) -> Result<()> {
     let estimate = m_cut * r_osc / std::f64::consts::PI * nodes_per_panel as f64;
     crate::error::ensure!(
         estimate <= MAX_NODES,
-        what,
+        what(),
         format!(
             "{:.0} quadrature nodes needed (horizontal reach {r_osc:.3} m, depth {z} m)",
             estimate
@@ -249,11 +250,14 @@ pub(crate) fn validate_inputs(
 ) -> Result<()> {
     acc.validate()?;
     crate::error::ensure!(!loads.is_empty(), "loads", "[]", "at least one load");
+    // checked without a path first: the path is formatted only for the error's message
     for (i, l) in loads.iter().enumerate() {
-        l.validate(&format!("loads[{i}]"))?;
+        l.validate("")
+            .or_else(|_| l.validate(&format!("loads[{i}]")))?;
     }
     for (i, p) in points.iter().enumerate() {
-        p.validate(&format!("points[{i}]"))?;
+        p.validate("")
+            .or_else(|_| p.validate(&format!("points[{i}]")))?;
     }
     Ok(())
 }
@@ -317,7 +321,7 @@ pub(crate) fn evaluate(
             l.m_max,
             r_osc,
             acc.nodes_per_panel,
-            &format!("points[{i}]"),
+            || format!("points[{i}]"),
             p.z,
         )?;
     }
