@@ -236,18 +236,9 @@ fn tables() -> &'static BesselTables {
     })
 }
 
-/// Σ c_k t^k by Horner's rule (unrolled: N is a constant).
-#[inline(always)]
-fn horner<const N: usize>(c: &[f64; N], t: f64) -> f64 {
-    let mut s = c[N - 1];
-    for k in (0..N - 1).rev() {
-        s = s * t + c[k];
-    }
-    s
-}
-
-/// L polynomials in the same t by Horner's rule, lane by lane (the same operations as L `horner` calls,
-/// so the same bits, as vector chains); `c[n][lane]` is the coefficient of t^n.
+/// L polynomials in the same t by Horner's rule, s ← s·t + c_k lane by lane (each lane the same operations
+/// as its own scalar chain, so the same bits, evaluated as vector chains); `c[n][lane]` is the coefficient
+/// of t^n (N is a constant: unrolled).
 #[inline(always)]
 fn horner_lanes<const L: usize, const N: usize>(c: &[[f64; L]; N], t: f64) -> [f64; L] {
     let mut s = c[N - 1];
@@ -259,28 +250,28 @@ fn horner_lanes<const L: usize, const N: usize>(c: &[[f64; L]; N], t: f64) -> [f
     s
 }
 
-/// Power-series coefficients in y = x²/4: J0 = Σ (−y)^k/(k!)², J1/x = ½ Σ (−y)^k/(k!(k+1)!), k < 10 (the
-/// first terms left out are below 1e-19 for |x| ≤ 1).
-const SMALL_SERIES: ([f64; 10], [f64; 10]) = {
-    let (mut c0, mut c1) = ([0.0; 10], [0.0; 10]);
+/// Power-series coefficients in y = x²/4, `[J0, J1/x]` lanes: J0 = Σ (−y)^k/(k!)², J1/x = ½ Σ (−y)^k/(k!(k+1)!),
+/// k < 10 (the first terms left out are below 1e-19 for |x| ≤ 1).
+const SMALL_SERIES: [[f64; 2]; 10] = {
+    let mut c = [[0.0; 2]; 10];
     let (mut t0, mut t1) = (1.0, 0.5);
     let mut k = 0;
     while k < 10 {
-        c0[k] = t0;
-        c1[k] = t1;
+        c[k] = [t0, t1];
         let kf = (k + 1) as f64;
         t0 = -t0 / (kf * kf);
         t1 = -t1 / (kf * (kf + 1.0));
         k += 1;
     }
-    (c0, c1)
+    c
 };
 
-/// Power series of J0(x) and J1(x)/x for |x| ≤ 1.
+/// Power series of J0(x) and J1(x)/x for |x| ≤ 1 (one Horner chain of two lanes).
 #[inline]
 fn small_series(x: f64) -> (f64, f64) {
     let y = 0.25 * x * x;
-    (horner(&SMALL_SERIES.0, y), horner(&SMALL_SERIES.1, y))
+    let [j0, j1x] = horner_lanes(&SMALL_SERIES, y);
+    (j0, j1x)
 }
 
 /// 1.5·2⁵²: adding it to |v| < 2⁵¹ rounds v to an integer held in the low bits of the sum's mantissa.
@@ -339,7 +330,10 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() >= SIN_COS_REDUCED_BELOW {
         return x.sin_cos();
     }
-    let k = (x * std::f64::consts::FRAC_2_PI).round();
+    // k = x·2/π rounded to an integer by adding 1.5·2⁵² (its low mantissa bits give the quadrant; a tie
+    // goes to the even neighbour, and either leaves |r| ≤ π/4)
+    let y = x * std::f64::consts::FRAC_2_PI + ROUND_MAGIC;
+    let k = y - ROUND_MAGIC; // exact
     let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
     let z = r * r;
     // 1/n! for odd n = 3..17 and even n = 4..18, signs alternating
@@ -359,7 +353,7 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
                             + z * (1.0 / 20922789888000.0 + z * (-1.0 / 6402373705728000.0)))))));
     let sr = r + r * z * sp;
     let cr = 1.0 - 0.5 * z + z * z * cp;
-    match (k as i64) & 3 {
+    match y.to_bits() & 3 {
         0 => (sr, cr),
         1 => (cr, -sr),
         2 => (-sr, -cr),
