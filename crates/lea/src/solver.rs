@@ -27,7 +27,8 @@ use crate::kernel::{self, F_P, F_Q, F_S, F_T, F_U, F_W, LayerConsts, LayerKernel
 use crate::load::{CircularLoad, Point};
 use crate::response::{Response, SymmetricTensor};
 use crate::special::{
-    bessel_j0_j1, bessel_j0_j1_j1x, bessel_j0_j1_nonnegative, bessel_j0_zeros, gauss_legendre,
+    BESSEL_ASYMPTOTIC_FROM, BESSEL_SERIES_TO, BesselPieces, bessel_j0_j1, bessel_j0_zeros,
+    gauss_legendre,
 };
 use crate::structure::Structure;
 use rayon::prelude::*;
@@ -546,18 +547,40 @@ fn radial_sums(
 
 /// One job's six sums over the nodes from the weighted factors `g` (see [`radial_sums`]) at
 /// distance `r`. Off the axis, (Q/m)·J1(mr)/r = Q·J1(mr)/(mr), combined node by node as the
-/// integrand is; on it (`AXIS`, r = 0), J1(mr)/r = m·J1(mr)/(mr) → m/2.
+/// integrand is; on it (`AXIS`, r = 0), J1(mr)/r = m·J1(mr)/(mr) → m/2. The nodes increase, so the
+/// three pieces of J0/J1 ([`BesselPieces`]) each serve one run of them, summed in node order.
 #[inline(always)]
 fn sum_nodes<const AXIS: bool>(nodes: &[f64], g: &[[f64; 7]], r: f64) -> [f64; 6] {
-    let inv_r = 1.0 / r;
+    let series_end = nodes.partition_point(|&m| m * r <= BESSEL_SERIES_TO);
+    let table_end =
+        series_end + nodes[series_end..].partition_point(|&m| m * r < BESSEL_ASYMPTOTIC_FROM);
+    let p = BesselPieces::get();
     let mut a = [0.0f64; 6];
+    let (n, w) = (&nodes[..series_end], &g[..series_end]);
+    add_nodes::<AXIS>(&mut a, n, w, r, BesselPieces::series);
+    let (n, w) = (&nodes[series_end..table_end], &g[series_end..table_end]);
+    add_nodes::<AXIS>(&mut a, n, w, r, |x| p.table(x));
+    let (n, w) = (&nodes[table_end..], &g[table_end..nodes.len()]);
+    add_nodes::<AXIS>(&mut a, n, w, r, |x| p.hankel(x));
+    a
+}
+
+/// Adds the nodes' terms to the six sums `a` of [`sum_nodes`], J0, J1 and J1/x of m·r from `bessel`.
+#[inline(always)]
+fn add_nodes<const AXIS: bool>(
+    a: &mut [f64; 6],
+    nodes: &[f64],
+    g: &[[f64; 7]],
+    r: f64,
+    bessel: impl Fn(f64) -> (f64, f64, f64),
+) {
+    let inv_r = 1.0 / r;
     for (&m, g) in nodes.iter().zip(g) {
-        let (j0, j1, q) = if AXIS {
-            let (j0, j1, j1x) = bessel_j0_j1_j1x(m * r);
-            (j0, j1, g[6] * m * j1x)
+        let (j0, j1, j1x) = bessel(m * r);
+        let q = if AXIS {
+            g[6] * m * j1x
         } else {
-            let (j0, j1) = bessel_j0_j1_nonnegative(m * r);
-            (j0, j1, g[6] * j1 * inv_r)
+            g[6] * j1 * inv_r
         };
         a[0] += g[0] * j0;
         a[1] += g[1] * j1;
@@ -566,7 +589,6 @@ fn sum_nodes<const AXIS: bool>(nodes: &[f64], g: &[[f64; 7]], r: f64) -> [f64; 6
         a[4] += g[4] * j0 - q;
         a[5] += g[5] * j0 + q;
     }
-    a
 }
 
 /// Below this distance from a load's axis (m) a job takes J1(mr)/(mr) from the Bessel routine rather than

@@ -12,7 +12,7 @@ use std::sync::OnceLock;
 // ---------------------------------------------------------------------------------------------------------
 
 /// Argument above which the Hankel asymptotic expansion is used (below it, the tables).
-const BESSEL_ASYMPTOTIC_FROM: f64 = 64.0;
+pub(crate) const BESSEL_ASYMPTOTIC_FROM: f64 = 64.0;
 /// The tables' values at interval centres come from Miller's recurrence below this, from Hankel's series above.
 const MILLER_BELOW: f64 = 25.0;
 /// Terms of the Hankel asymptotic series summed to fit the large-x polynomials (at x = 25 the terms keep
@@ -277,16 +277,35 @@ fn small_series(x: f64) -> (f64, f64) {
 /// 1.5·2⁵²: adding it to |v| < 2⁵¹ rounds v to an integer held in the low bits of the sum's mantissa.
 const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
-/// J0(x), J1(x) and J1(x)/x for x ≥ 0: the series below 1, the eighth-unit polynomials on [1, 64), the
-/// Hankel amplitudes fitted in (64/x)² above.
-#[inline(always)]
-fn j0_j1_j1x(x: f64) -> (f64, f64, f64) {
-    if x <= 1.0 {
-        let (j0, j1x) = small_series(x);
-        return (j0, j1x * x, j1x);
+/// Up to this x, J0 and J1 come from their power series ([`BesselPieces::series`]).
+pub(crate) const BESSEL_SERIES_TO: f64 = 1.0;
+
+/// The three evaluations of J0(x), J1(x) and J1(x)/x for x ≥ 0, each for its own range: the power series
+/// for x ≤ [`BESSEL_SERIES_TO`], the eighth-unit polynomials on (1, [`BESSEL_ASYMPTOTIC_FROM`]), the Hankel
+/// amplitudes fitted in (64/x)² from there. [`bessel_j0_j1`] and the others pick one by x; the solver's node
+/// loops, whose x = m·r increase along a grid, run each over its own run of nodes (no choice per node).
+#[derive(Clone, Copy)]
+pub(crate) struct BesselPieces {
+    t: &'static BesselTables,
+}
+
+impl BesselPieces {
+    /// The pieces, with the tables built on first use.
+    #[inline]
+    pub(crate) fn get() -> BesselPieces {
+        BesselPieces { t: tables() }
     }
-    let t = tables();
-    if x < BESSEL_ASYMPTOTIC_FROM {
+
+    /// The power series, |x| ≤ [`BESSEL_SERIES_TO`].
+    #[inline(always)]
+    pub(crate) fn series(x: f64) -> (f64, f64, f64) {
+        let (j0, j1x) = small_series(x);
+        (j0, j1x * x, j1x)
+    }
+
+    /// The eighth-unit Taylor polynomials, [`BESSEL_SERIES_TO`] < x < [`BESSEL_ASYMPTOTIC_FROM`].
+    #[inline(always)]
+    pub(crate) fn table(self, x: f64) -> (f64, f64, f64) {
         // the interval: k = round((x − 1)·8 − 1/2) by adding 1.5·2⁵² (the integer lands in the low
         // mantissa bits; no float-to-integer conversion). At an interval boundary either neighbour may
         // be chosen, and both reach it (|d| ≤ 1/16).
@@ -295,14 +314,33 @@ fn j0_j1_j1x(x: f64) -> (f64, f64, f64) {
         let k = (y.to_bits() & 0xffff_ffff) as usize;
         // exact: x and the centre are within a factor of two
         let d = x - (1.0 + (kf + 0.5) / FINE_PER_UNIT);
-        let [j0, j1] = horner_lanes(&t.fine[k], d);
-        return (j0, j1, j1 / x);
+        let [j0, j1] = horner_lanes(&self.t.fine[k], d);
+        (j0, j1, j1 / x)
     }
-    let inv = 1.0 / x;
-    let v = (BESSEL_ASYMPTOTIC_FROM * BESSEL_ASYMPTOTIC_FROM) * (inv * inv);
-    let a = horner_lanes(&t.asym, v);
-    let (j0, j1) = hankel_form(x, inv, 1.0 + a[0], a[1] - 0.125, 1.0 + a[2], a[3] + 0.375);
-    (j0, j1, j1 * inv)
+
+    /// Hankel's expansion with the fitted amplitudes, x ≥ [`BESSEL_ASYMPTOTIC_FROM`].
+    #[inline(always)]
+    pub(crate) fn hankel(self, x: f64) -> (f64, f64, f64) {
+        let inv = 1.0 / x;
+        let v = (BESSEL_ASYMPTOTIC_FROM * BESSEL_ASYMPTOTIC_FROM) * (inv * inv);
+        let a = horner_lanes(&self.t.asym, v);
+        let (j0, j1) = hankel_form(x, inv, 1.0 + a[0], a[1] - 0.125, 1.0 + a[2], a[3] + 0.375);
+        (j0, j1, j1 * inv)
+    }
+}
+
+/// J0(x), J1(x) and J1(x)/x for x ≥ 0, from the piece of [`BesselPieces`] that serves x.
+#[inline(always)]
+fn j0_j1_j1x(x: f64) -> (f64, f64, f64) {
+    if x <= BESSEL_SERIES_TO {
+        return BesselPieces::series(x);
+    }
+    let p = BesselPieces::get();
+    if x < BESSEL_ASYMPTOTIC_FROM {
+        p.table(x)
+    } else {
+        p.hankel(x)
+    }
 }
 
 /// J0(x) and J1(x), accurate to about 3e-16 absolute (series below 1, piecewise polynomials on [1, 64),
@@ -359,13 +397,6 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
         2 => (-sr, -cr),
         _ => (-cr, sr),
     }
-}
-
-/// J0(x) and J1(x) for x ≥ 0 (no sign handling; the solver's hot loop).
-#[inline(always)]
-pub(crate) fn bessel_j0_j1_nonnegative(x: f64) -> (f64, f64) {
-    let (j0, j1, _) = j0_j1_j1x(x);
-    (j0, j1)
 }
 
 /// J0(x), J1(x) and J1(x)/x together (x ≥ 0), the last finite at x = 0 (limit 1/2).
