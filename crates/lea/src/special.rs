@@ -27,8 +27,10 @@ const FINE_TERMS: usize = 9;
 const ASYM_TERMS: usize = 6;
 
 struct BesselTables {
-    /// `fine[k][n] = [J0, J1]`: the Taylor coefficients of d^n, d = x − c_k, on [1 + k/8, 1 + (k+1)/8]
-    /// (c_k its centre), paired so that both polynomials evaluate as one vector.
+    /// `fine[k][n] = [J0, J1]`: the Taylor coefficients of e^n on [1 + k/8, 1 + (k+1)/8], in the interval's
+    /// own unit e = 8 (x − c_k) ∈ [−½, ½] (c_k its centre; the coefficients of d = x − c_k times 8⁻ⁿ, exact,
+    /// so that Horner's rule in e gives the bits it gives in d), paired so that both polynomials
+    /// evaluate as one vector.
     fine: Vec<[[f64; 2]; FINE_TERMS]>,
     /// The Hankel amplitudes as polynomials in v = (64/x)² (`asym[n]`: the four coefficients of v^n):
     /// P0 − 1, x·Q0 + 1/8, P1 − 1, x·Q1 − 3/8, with
@@ -215,7 +217,8 @@ fn tables() -> &'static BesselTables {
                 // J0′ = −J1, J1′ = J0 − J1/x
                 let (t0, t1): ([f64; FINE_TERMS], [f64; FINE_TERMS]) =
                     (taylor(0.0, c, j0, -j1), taylor(1.0, c, j1, j0 - j1 / c));
-                std::array::from_fn(|n| [t0[n], t1[n]])
+                let unit = |n: usize| FINE_PER_UNIT.powi(-(n as i32)); // exact: a power of two
+                std::array::from_fn(|n| [t0[n] * unit(n), t1[n] * unit(n)])
             })
             .collect();
         // the large-x amplitudes from the asymptotic series, fitted in v = (X/x)² on [0, 1] (u = 2v − 1),
@@ -306,15 +309,16 @@ impl BesselPieces {
     /// The eighth-unit Taylor polynomials, [`BESSEL_SERIES_TO`] < x < [`BESSEL_ASYMPTOTIC_FROM`].
     #[inline(always)]
     pub(crate) fn table(self, x: f64) -> (f64, f64, f64) {
-        // the interval: k = round((x − 1)·8 − 1/2) by adding 1.5·2⁵² (the integer lands in the low
-        // mantissa bits; no float-to-integer conversion). At an interval boundary either neighbour may
-        // be chosen, and both reach it (|d| ≤ 1/16).
-        let y = ((x - 1.0) * FINE_PER_UNIT - 0.5) + ROUND_MAGIC;
+        // the interval: k = round(u), u = (x − 1)·8 − 1/2 (exact: x − 1 and u lie on x's grid of
+        // 2⁻⁵²·2^⌊log₂x⌋, times 8), by adding 1.5·2⁵² (the integer lands in the low mantissa bits; no
+        // float-to-integer conversion). At an interval boundary either neighbour may be chosen, and
+        // both reach it (|e| ≤ 1/2).
+        let u = (x - 1.0) * FINE_PER_UNIT - 0.5;
+        let y = u + ROUND_MAGIC;
         let kf = y - ROUND_MAGIC; // exact
         let k = (y.to_bits() & 0xffff_ffff) as usize;
-        // exact: x and the centre are within a factor of two
-        let d = x - (1.0 + (kf + 0.5) / FINE_PER_UNIT);
-        let [j0, j1] = horner_lanes(&self.t.fine[k], d);
+        // e = 8 (x − c_k), exact
+        let [j0, j1] = horner_lanes(&self.t.fine[k], u - kf);
         (j0, j1, j1 / x)
     }
 
