@@ -197,15 +197,36 @@ pub(crate) fn basis_at(basis: Basis, m: f64, zl: f64, h: f64, e_h: f64) -> [f64;
     }
 }
 
-fn states(t: &FieldTable, phi: &[f64; 4], n_gen: usize) -> M4 {
-    // rows: (Ū, W̄, T, S), columns: generating functions
+/// The basis functions (a range of φ indices) that generating function `j` of a layer's table involves:
+/// the decaying set's top pair (e^{−x}, x e^{−x}) and bottom pair never mix (`derivative_tables`), the
+/// centred set mixes all four. Sums over a table's entries skip the others, which are exact zeros: the
+/// same bits as the full sums, in half the operations.
+#[inline(always)]
+fn support<const CENTRED: bool>(j: usize) -> std::ops::Range<usize> {
+    if CENTRED {
+        0..4
+    } else if j < 2 {
+        0..2
+    } else {
+        2..4
+    }
+}
+
+/// Σ_p t_p φ_p over `support` (left to right, as the full sum).
+#[inline(always)]
+fn dot_over(range: std::ops::Range<usize>, t: impl Fn(usize) -> f64, phi: &[f64; 4]) -> f64 {
+    let first = range.start;
+    range
+        .skip(1)
+        .fold(t(first) * phi[first], |acc, p| acc + t(p) * phi[p])
+}
+
+/// The state rows (Ū, W̄, T, S) of the first `n_gen` generating functions (columns) from the basis values `phi`.
+fn states<const CENTRED: bool>(t: &FieldTable, phi: &[f64; 4], n_gen: usize) -> M4 {
     let mut m = [[0.0; 4]; 4];
     for (s, field) in [F_U, F_W, F_T, F_S].into_iter().enumerate() {
         for j in 0..n_gen {
-            m[s][j] = t[field][j][0] * phi[0]
-                + t[field][j][1] * phi[1]
-                + t[field][j][2] * phi[2]
-                + t[field][j][3] * phi[3];
+            m[s][j] = dot_over(support::<CENTRED>(j), |p| t[field][j][p], phi);
         }
     }
     m
@@ -335,7 +356,7 @@ fn half_space_coefficients(basis: Basis, nu: f64, x_h: f64) -> [f64; 4] {
 
 /// The half-space's impedance and what the downward sweep needs from it.
 fn half_space_top(c: &LayerConsts) -> (M2, Down) {
-    let mt = states(&c.dec, &[1.0, 0.0, 0.0, 0.0], 2);
+    let mt = states::<false>(&c.dec, &[1.0, 0.0, 0.0, 0.0], 2);
     let d: M2 = [[mt[0][0], mt[0][1]], [mt[1][0], mt[1][1]]];
     let t: M2 = [[mt[2][0], mt[2][1]], [mt[3][0], mt[3][1]]];
     let dinv = inv2(&d);
@@ -360,8 +381,8 @@ fn layer_up(c: &LayerConsts, m: f64, zb: &M2) -> (M2, Down, Basis) {
     let xh = m * c.h;
     if xh >= CENTRED_BELOW {
         let e = (-xh).exp();
-        let mtop = states(&c.dec, &[1.0, 0.0, e, xh * e], 4);
-        let mbot = states(&c.dec, &[e, xh * e, 1.0, 0.0], 4);
+        let mtop = states::<false>(&c.dec, &[1.0, 0.0, e, xh * e], 4);
+        let mbot = states::<false>(&c.dec, &[e, xh * e, 1.0, 0.0], 4);
         // bottom constraint rows: traction − Zb·disp = 0, split into a (top-decaying) and b parts
         let mut ca: M2 = [[0.0; 2]; 2];
         let mut cb: M2 = [[0.0; 2]; 2];
@@ -401,8 +422,8 @@ fn layer_up(c: &LayerConsts, m: f64, zb: &M2) -> (M2, Down, Basis) {
     } else {
         let (ch, sh) = cosh_sinh(0.5 * xh);
         let hx = 0.5 * xh;
-        let mtop = states(&c.cen, &[ch, -sh, -hx * ch, hx * sh], 4);
-        let mbot = states(&c.cen, &[ch, sh, hx * ch, hx * sh], 4);
+        let mtop = states::<true>(&c.cen, &[ch, -sh, -hx * ch, hx * sh], 4);
+        let mbot = states::<true>(&c.cen, &[ch, sh, hx * ch, hx * sh], 4);
         let mtop_inv = inv4(&mtop);
         let tm = mul4(&mbot, &mtop_inv);
         let (a, b, cc, d) = blocks(&tm);
@@ -523,20 +544,11 @@ pub(crate) fn solve_into(
                 *cf -= h;
             }
         }
-        let table = if kinds[i] == Basis::Centred {
-            &c.cen
+        let coef = if kinds[i] == Basis::Centred {
+            basis_coefficients::<true>(&c.cen, &coefs)
         } else {
-            &c.dec
+            basis_coefficients::<false>(&c.dec, &coefs)
         };
-        let mut coef = [[0.0; N_FIELDS]; 4];
-        for f in 0..N_FIELDS {
-            for p in 0..4 {
-                coef[p][f] = table[f][0][p] * coefs[0]
-                    + table[f][1][p] * coefs[1]
-                    + table[f][2][p] * coefs[2]
-                    + table[f][3][p] * coefs[3];
-            }
-        }
         let e_h = if c.h.is_finite() {
             (-m * c.h).exp()
         } else {
@@ -558,6 +570,23 @@ pub(crate) fn solve_into(
             };
         }
     }
+}
+
+/// The six fields' coefficients on the basis functions, `[basis][field]`, from the generating functions'
+/// coefficients `coefs` (Σ_j table[f][j][p] coefs[j], over the j whose [`support`] holds p).
+#[inline(always)]
+fn basis_coefficients<const CENTRED: bool>(
+    table: &FieldTable,
+    coefs: &[f64; 4],
+) -> [[f64; N_FIELDS]; 4] {
+    let mut coef = [[0.0; N_FIELDS]; 4];
+    for f in 0..N_FIELDS {
+        for (p, row) in coef.iter_mut().enumerate() {
+            // the generating functions that involve φ_p (support is symmetric: p's own pair)
+            row[f] = dot_over(support::<CENTRED>(p), |j| table[f][j][p], coefs);
+        }
+    }
+    coef
 }
 
 /// W̄ at the surface (= 2 μ_ref m u_z for the unit pressure mode): only the upward sweep is needed. Used by
