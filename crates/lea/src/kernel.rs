@@ -328,9 +328,10 @@ fn blocks(m: &M4) -> (M2, M2, M2, M2) {
 }
 
 /// What the downward sweep needs from the upward one, per layer.
+#[derive(Clone)]
 enum Down {
-    /// b = r·a; a = dinv·(disp at top).
-    Thick { r: M2, dinv: M2, mbot: M4 },
+    /// b = r·a; a = dinv·(disp at top); `e_h` = exp(−m h).
+    Thick { r: M2, dinv: M2, mbot: M4, e_h: f64 },
     /// c = mtop_inv · (state at top).
     Thin { mtop_inv: M4, mbot: M4 },
     /// c = dinv·(disp at top).
@@ -416,7 +417,12 @@ fn layer_up(c: &LayerConsts, m: f64, zb: &M2) -> (M2, Down, Basis) {
         let dinv = inv2(&nd);
         (
             mul2(&nt, &dinv),
-            Down::Thick { r, dinv, mbot },
+            Down::Thick {
+                r,
+                dinv,
+                mbot,
+                e_h: e,
+            },
             Basis::Decaying,
         )
     } else {
@@ -496,7 +502,14 @@ pub(crate) fn solve_into(
 ) {
     let n = consts.len();
     let Scratch { down, z_top, kinds } = scratch;
+    // every entry is written by the upward sweep (indexed by layer)
     down.clear();
+    down.resize(
+        n,
+        Down::Half {
+            dinv: [[0.0; 2]; 2],
+        },
+    );
     z_top.clear();
     z_top.resize(n, [[0.0; 2]; 2]);
     kinds.clear();
@@ -505,15 +518,14 @@ pub(crate) fn solve_into(
     // ---- upward sweep: impedance Z (disp → traction) at the top of each layer ----
     let (z, d) = half_space_top(&consts[n - 1]);
     z_top[n - 1] = z;
-    down.push(d);
+    down[n - 1] = d;
     for i in (0..n - 1).rev() {
         let zb = bottom_impedance(&z_top[i + 1], interfaces[i]);
         let (z, d, kind) = layer_up(&consts[i], m, &zb);
         z_top[i] = z;
         kinds[i] = kind;
-        down.push(d);
+        down[i] = d;
     }
-    down.reverse(); // now indexed by layer
 
     // ---- surface: T = 0, S = −1 ----
     let disp0 = mulv2(&inv2(&z_top[0]), [0.0, -1.0]);
@@ -523,7 +535,7 @@ pub(crate) fn solve_into(
     for i in 0..n {
         let c = &consts[i];
         let (mut coefs, v_bot) = match &down[i] {
-            Down::Thick { r, dinv, mbot } => {
+            Down::Thick { r, dinv, mbot, .. } => {
                 let a = mulv2(dinv, [v_top[0], v_top[1]]);
                 let b = mulv2(r, a);
                 let cf = [a[0], a[1], b[0], b[1]];
@@ -549,10 +561,10 @@ pub(crate) fn solve_into(
         } else {
             basis_coefficients::<false>(&c.dec, &coefs)
         };
-        let e_h = if c.h.is_finite() {
-            (-m * c.h).exp()
-        } else {
-            0.0
+        let e_h = match &down[i] {
+            Down::Thick { e_h, .. } => *e_h, // the upward sweep's exp(−m h)
+            Down::Thin { .. } => (-m * c.h).exp(),
+            Down::Half { .. } => 0.0,
         };
         out[i] = LayerKernel {
             basis: kinds[i],
