@@ -197,28 +197,19 @@ pub(crate) fn basis_at(basis: Basis, m: f64, zl: f64, h: f64, e_h: f64) -> [f64;
     }
 }
 
-/// The basis functions (a range of φ indices) that generating function `j` of a layer's table involves:
-/// the decaying set's top pair (e^{−x}, x e^{−x}) and bottom pair never mix (`derivative_tables`), the
-/// centred set mixes all four. Sums over a table's entries skip the others, which are exact zeros: the
-/// same bits as the full sums, in half the operations.
+/// Σ_p t(p)·v[p] over the basis functions p that generating function `idx` of a layer's table involves
+/// (or, the table being block-symmetric, over the generating functions p that basis function `idx`
+/// involves), left to right as the full sum: the decaying set's top pair (e^{−x}, x e^{−x}) and bottom
+/// pair never mix (`derivative_tables`: p < 2 with j < 2, p ≥ 2 with j ≥ 2), the centred set mixes all
+/// four. The terms skipped are exact zeros, so the bits are those of the full sum, in half the operations.
 #[inline(always)]
-fn support<const CENTRED: bool>(j: usize) -> std::ops::Range<usize> {
-    if CENTRED {
-        0..4
-    } else if j < 2 {
-        0..2
-    } else {
-        2..4
+fn support_dot<const CENTRED: bool>(idx: usize, t: impl Fn(usize) -> f64, v: &[f64; 4]) -> f64 {
+    let (first, len) = if CENTRED { (0, 4) } else { (idx & 2, 2) };
+    let mut acc = t(first) * v[first];
+    for (p, vp) in (first + 1..).zip(&v[first + 1..first + len]) {
+        acc += t(p) * vp;
     }
-}
-
-/// Σ_p t_p φ_p over `support` (left to right, as the full sum).
-#[inline(always)]
-fn dot_over(range: std::ops::Range<usize>, t: impl Fn(usize) -> f64, phi: &[f64; 4]) -> f64 {
-    let first = range.start;
-    range
-        .skip(1)
-        .fold(t(first) * phi[first], |acc, p| acc + t(p) * phi[p])
+    acc
 }
 
 /// The state rows (Ū, W̄, T, S) of the first `n_gen` generating functions (columns) from the basis values `phi`.
@@ -226,7 +217,7 @@ fn states<const CENTRED: bool>(t: &FieldTable, phi: &[f64; 4], n_gen: usize) -> 
     let mut m = [[0.0; 4]; 4];
     for (s, field) in [F_U, F_W, F_T, F_S].into_iter().enumerate() {
         for j in 0..n_gen {
-            m[s][j] = dot_over(support::<CENTRED>(j), |p| t[field][j][p], phi);
+            m[s][j] = support_dot::<CENTRED>(j, |p| t[field][j][p], phi);
         }
     }
     m
@@ -585,7 +576,7 @@ pub(crate) fn solve_into(
 }
 
 /// The six fields' coefficients on the basis functions, `[basis][field]`, from the generating functions'
-/// coefficients `coefs` (Σ_j table[f][j][p] coefs[j], over the j whose [`support`] holds p).
+/// coefficients `coefs` (Σ_j table[f][j][p] coefs[j], over the j that involve p: [`support_dot`]).
 #[inline(always)]
 fn basis_coefficients<const CENTRED: bool>(
     table: &FieldTable,
@@ -594,8 +585,7 @@ fn basis_coefficients<const CENTRED: bool>(
     let mut coef = [[0.0; N_FIELDS]; 4];
     for f in 0..N_FIELDS {
         for (p, row) in coef.iter_mut().enumerate() {
-            // the generating functions that involve φ_p (support is symmetric: p's own pair)
-            row[f] = dot_over(support::<CENTRED>(p), |j| table[f][j][p], coefs);
+            row[f] = support_dot::<CENTRED>(p, |j| table[f][j][p], coefs);
         }
     }
     coef
