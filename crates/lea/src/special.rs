@@ -309,11 +309,11 @@ impl BesselPieces {
     /// The eighth-unit Taylor polynomials, [`BESSEL_SERIES_TO`] < x < [`BESSEL_ASYMPTOTIC_FROM`].
     #[inline(always)]
     pub(crate) fn table(self, x: f64) -> (f64, f64, f64) {
-        // the interval: k = round(u), u = (x − 1)·8 − 1/2 (exact: x − 1 and u lie on x's grid of
-        // 2⁻⁵²·2^⌊log₂x⌋, times 8), by adding 1.5·2⁵² (the integer lands in the low mantissa bits; no
-        // float-to-integer conversion). At an interval boundary either neighbour may be chosen, and
-        // both reach it (|e| ≤ 1/2).
-        let u = (x - 1.0) * FINE_PER_UNIT - 0.5;
+        // the interval: k = round(u), u = (x − 1)·8 − 1/2 = 8x − 8.5 (exact: 8x and u lie on the grid of
+        // 8x's last bit, 8.5 on a coarser one), by adding 1.5·2⁵² (the integer lands in the low mantissa
+        // bits; no float-to-integer conversion). At an interval boundary either neighbour may be
+        // chosen, and both reach it (|e| ≤ 1/2).
+        let u = x * FINE_PER_UNIT - (FINE_PER_UNIT + 0.5);
         let y = u + ROUND_MAGIC;
         let kf = y - ROUND_MAGIC; // exact
         let k = (y.to_bits() & 0xffff_ffff) as usize;
