@@ -390,8 +390,6 @@ pub(crate) fn evaluate(
         .collect();
     let nl = loads.len();
     let mut group_index: BTreeMap<(i32, usize, u64, u64), usize> = BTreeMap::new();
-    // (group, distance, weight row) → the job's index in its group (one map for all groups)
-    let mut job_index: BTreeMap<(usize, u64, usize), usize> = BTreeMap::new();
     let mut groups: Vec<DepthGroup> = Vec::new();
     let mut group_of: Vec<Option<usize>> = vec![None; points.len()];
     let mut job_of = vec![0usize; points.len() * nl];
@@ -406,6 +404,7 @@ pub(crate) fn evaluate(
                     key: *key,
                     loc: *loc,
                     jobs: Vec::new(),
+                    index: BTreeMap::new(),
                 });
                 groups.len() - 1
             });
@@ -414,9 +413,7 @@ pub(crate) fn evaluate(
         for k in 0..nl {
             let r = geo[i * nl + k].0;
             let next = g.jobs.len();
-            let j = *job_index
-                .entry((gi, r.to_bits(), weight_row[k]))
-                .or_insert(next);
+            let j = *g.index.entry((r.to_bits(), weight_row[k])).or_insert(next);
             if j == next {
                 g.jobs.push((r, weight_row[k]));
             }
@@ -446,25 +443,21 @@ pub(crate) fn evaluate(
     // each group's sums in job order (its chunks come in order)
     let mut group_sums: Vec<Vec<[f64; 6]>> = vec![Vec::new(); groups.len()];
     for ((gi, _), v) in chunks.iter().zip(sums) {
-        if group_sums[*gi].is_empty() {
-            group_sums[*gi] = v; // a group's first chunk (most groups have one)
-        } else {
-            group_sums[*gi].extend(v);
-        }
+        group_sums[*gi].extend(v);
     }
     let out = points
         .par_iter()
         .enumerate()
-        .map_init(Vec::new, |acc: &mut Vec<[f64; 6]>, (i, p)| {
+        .map(|(i, p)| {
             let loc = &located[i];
             let g = &geo[i * nl..(i + 1) * nl];
-            // the point's sums, one per load, in a buffer reused by the thread
-            acc.clear();
-            match group_of[i] {
-                Some(gi) => acc.extend((0..nl).map(|k| group_sums[gi][job_of[i * nl + k]])),
-                None => acc.resize(nl, [0.0; 6]),
-            }
-            assemble(s, loads, p, loc, g, acc, mu_ref, subtract_top)
+            let acc: Vec<[f64; 6]> = match group_of[i] {
+                Some(gi) => (0..nl)
+                    .map(|k| group_sums[gi][job_of[i * nl + k]])
+                    .collect(),
+                None => vec![[0.0; 6]; nl],
+            };
+            assemble(s, loads, p, loc, g, &acc, mu_ref, subtract_top)
         })
         .collect();
     Ok(out)
@@ -475,11 +468,12 @@ pub(crate) fn evaluate(
 const RADIAL_CHUNK: usize = 16;
 
 /// The points of one depth (class, layer, depth in the layer, integration limit) and their distinct
-/// radial sums: (distance r, the index of the first load with this radius).
+/// radial sums: (distance r, the index of the first load with this radius), with their index.
 struct DepthGroup {
     key: i32,
     loc: Located,
     jobs: Vec<(f64, usize)>,
+    index: BTreeMap<(u64, usize), usize>,
 }
 
 /// (r, cos, sin) of a point about a load's centre.
