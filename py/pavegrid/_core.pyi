@@ -329,6 +329,35 @@ class Model:
         """The wall names, in creation order."""
     def set_wall_velocity(self, name: str, v: _Vec3, radial: float = 0.0) -> None:
         """Set a wall's velocity (m/s) and, for a cylinder, its radial velocity (m/s)."""
+    def add_mesh_wall(
+        self,
+        name: str,
+        path: _Path | None = None,
+        *,
+        vertices: npt.ArrayLike | None = None,
+        triangles: npt.ArrayLike | None = None,
+        group: str = "wall",
+        weld_tolerance: float | None = None,
+        smooth_angle: float | None = None,
+        translation: _Vec3 | None = None,
+        rotation_deg: _Vec3 | None = None,
+    ) -> None:
+        """Add a triangle-mesh wall from a file (.stl, .obj) or from vertices (n, 3) and triangles (m, 3)."""
+    @property
+    def mesh_names(self) -> list[str]:
+        """The mesh-wall names, in creation order."""
+    def set_mesh_motion(
+        self,
+        name: str,
+        velocity: _Vec3,
+        angular_velocity: _Vec3 | None = None,
+        about: _Vec3 | None = None,
+    ) -> None:
+        """Set a mesh wall's velocity (m/s) and angular velocity (rad/s) about a point (m)."""
+    def mesh_load(self, name: str) -> dict[str, Any]:
+        """Force, moment (about its reference point), normal force and contacts of a mesh wall."""
+    def mesh_vertices(self, name: str) -> npt.NDArray[np.float64]:
+        """The mesh wall's vertices in their current positions (m), shape (n, 3)."""
     def wall_force(self, name: str) -> npt.NDArray[np.float64]:
         """Total force the balls exerted on the wall in the last cycle (N), shape (3,)."""
     def wall_stress(self, name: str) -> float:
@@ -419,8 +448,13 @@ class Model:
     @staticmethod
     def load(path: _Path) -> Model:
         """Read a checkpoint written by :meth:`save`; the run continues bitwise identically."""
-    def write_vtk(self, balls_path: _Path, contacts_path: _Path | None = None) -> None:
-        """Write VTK PolyData (.vtp) snapshots of the balls and, if asked, the contacts."""
+    def write_vtk(
+        self,
+        balls_path: _Path,
+        contacts_path: _Path | None = None,
+        meshes_path: _Path | None = None,
+    ) -> None:
+        """Write VTK PolyData (.vtp) snapshots of the balls and, if asked, the contacts and meshes."""
 
 def cli_main(argv: list[str]) -> int:
     """Run the ``pavegrid`` command line (``argv[0]`` is the program name); return its exit status."""

@@ -37,6 +37,20 @@ pub enum HistoryItem {
         /// 0, 1, 2 = x, y, z.
         axis: usize,
     },
+    /// A component of the total force on a mesh wall (N).
+    MeshForce {
+        /// Mesh wall name.
+        mesh: String,
+        /// 0, 1, 2 = x, y, z.
+        axis: usize,
+    },
+    /// A component of a mesh wall's translation since it was added (m).
+    MeshDisplacement {
+        /// Mesh wall name.
+        mesh: String,
+        /// 0, 1, 2 = x, y, z.
+        axis: usize,
+    },
     /// A component of a ball's position (m).
     BallPosition {
         /// Ball id.
@@ -75,6 +89,10 @@ impl HistoryItem {
             HistoryItem::WallForce { wall, axis } => format!("wall_force.{wall}.{}", ax(axis)),
             HistoryItem::WallDisplacement { wall, axis } => {
                 format!("wall_displacement.{wall}.{}", ax(axis))
+            }
+            HistoryItem::MeshForce { mesh, axis } => format!("mesh_force.{mesh}.{}", ax(axis)),
+            HistoryItem::MeshDisplacement { mesh, axis } => {
+                format!("mesh_displacement.{mesh}.{}", ax(axis))
             }
             HistoryItem::BallPosition { id, axis } => format!("ball_position.{id}.{}", ax(axis)),
             HistoryItem::BallVelocity { id, axis } => format!("ball_velocity.{id}.{}", ax(axis)),

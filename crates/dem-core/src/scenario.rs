@@ -43,6 +43,7 @@ use crate::contact_model::Assignment;
 use crate::error::{Error, Result};
 use crate::generate::RandomCloud;
 use crate::history::HistoryItem;
+use crate::mesh::{MeshMotion, MeshWallSpec};
 use crate::model::{Model, Progress};
 use crate::params::SimParams;
 use crate::servo::Servo;
@@ -76,6 +77,9 @@ pub struct Scenario {
     /// Vessels (sets of walls).
     #[serde(default)]
     pub vessels: Vec<Vessel>,
+    /// Triangle-mesh walls (files or vertices and triangles; see [`MeshWallSpec`]).
+    #[serde(default)]
+    pub mesh_walls: Vec<MeshWallSpec>,
     /// The contact-model assignment table.
     #[serde(default)]
     pub contact_models: Vec<Assignment>,
@@ -256,6 +260,9 @@ pub struct Stage {
     /// Wall velocities to set.
     #[serde(default)]
     pub wall_velocities: Vec<WallVelocity>,
+    /// Mesh-wall motions to set.
+    #[serde(default)]
+    pub mesh_motions: Vec<MeshMotion>,
     /// Group fixities to set.
     #[serde(default)]
     pub fix: Vec<GroupFixity>,
@@ -322,6 +329,13 @@ impl Scenario {
                 f.path = base.join(&f.path);
             }
         }
+        for w in s.mesh_walls.iter_mut() {
+            if let Some(p) = w.file.as_mut()
+                && p.is_relative()
+            {
+                *p = base.join(&*p);
+            }
+        }
         Ok(s)
     }
 
@@ -345,6 +359,9 @@ impl Scenario {
         }
         for w in &self.walls {
             m.add_wall(w.clone())?;
+        }
+        for (k, w) in self.mesh_walls.iter().enumerate() {
+            w.add_to(&mut m, &format!("mesh_walls[{k}]"))?;
         }
         m.add_balls(&self.balls)?;
         for l in &self.lattices {
@@ -404,6 +421,15 @@ impl Scenario {
             for w in &st.wall_velocities {
                 m.wall_index(&w.wall)?;
                 crate::error::check_finite3(&format!("{at}.wall_velocities.velocity"), w.velocity)?;
+            }
+            for (j, w) in st.mesh_motions.iter().enumerate() {
+                m.mesh_index(&w.mesh)?;
+                let at = format!("{at}.mesh_motions[{j}]");
+                crate::error::check_finite3(&format!("{at}.velocity"), w.velocity)?;
+                crate::error::check_finite3(&format!("{at}.angular_velocity"), w.angular_velocity)?;
+                if let Some(q) = w.about {
+                    crate::error::check_finite3(&format!("{at}.about"), q)?;
+                }
             }
             for f in &st.fix {
                 m.group_ids(&f.group)?;
@@ -509,6 +535,9 @@ pub fn run_stages(
         for w in &st.wall_velocities {
             model.set_wall_velocity(&w.wall, w.velocity, w.radial_velocity)?;
         }
+        for w in &st.mesh_motions {
+            model.set_mesh_motion(&w.mesh, w.velocity, w.angular_velocity, w.about)?;
+        }
         for f in &st.fix {
             model.set_group_fixity(&f.group, Fixity::new(f.translation, f.rotation))?;
         }
@@ -574,6 +603,9 @@ pub fn run_stages(
         if scenario.output.vtk {
             model.write_balls_vtp(&out_dir.join(format!("balls_{}.vtp", st.name)))?;
             model.write_contacts_vtp(&out_dir.join(format!("contacts_{}.vtp", st.name)))?;
+            if !model.mesh_walls().is_empty() {
+                model.write_meshes_vtp(&out_dir.join(format!("meshes_{}.vtp", st.name)))?;
+            }
         }
         summaries.push(StageSummary {
             name: st.name.clone(),

@@ -135,6 +135,85 @@ impl Model {
         s
     }
 
+    /// The mesh walls in their current poses as one VTK PolyData document: triangles (polys) with
+    /// the cell data `mesh` (index among the mesh walls) and `triangle` (index in its mesh), and
+    /// each mesh's last load spread as `mesh_force` (N, the mesh total on each of its cells).
+    pub fn meshes_vtp(&self) -> String {
+        let meshes = self.mesh_walls();
+        let nv: usize = meshes.iter().map(|m| m.wall().num_vertices()).sum();
+        let nt: usize = meshes.iter().map(|m| m.wall().num_triangles()).sum();
+        let mut s = String::with_capacity(100 * (nv + nt) + 1000);
+        s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <PolyData>\n");
+        let _ = writeln!(
+            s,
+            "    <Piece NumberOfPoints=\"{nv}\" NumberOfVerts=\"0\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"{nt}\">"
+        );
+        s.push_str("      <Points>\n");
+        data_array(
+            &mut s,
+            "Points",
+            3,
+            meshes.iter().flat_map(|m| {
+                let w = m.wall();
+                (0..w.num_vertices() as u32).flat_map(|v| w.world_vertex(v))
+            }),
+        );
+        s.push_str("      </Points>\n      <CellData Scalars=\"mesh\">\n");
+        let per_cell = |f: &dyn Fn(usize, usize) -> f64| {
+            meshes
+                .iter()
+                .enumerate()
+                .flat_map(move |(k, m)| (0..m.wall().num_triangles()).map(move |t| f(k, t)))
+                .collect::<Vec<f64>>()
+        };
+        data_array(&mut s, "mesh", 1, per_cell(&|k, _| k as f64).into_iter());
+        data_array(
+            &mut s,
+            "triangle",
+            1,
+            per_cell(&|_, t| t as f64).into_iter(),
+        );
+        data_array(
+            &mut s,
+            "mesh_force",
+            3,
+            meshes.iter().enumerate().flat_map(|(k, m)| {
+                let f = self.mesh_load(k).force;
+                (0..m.wall().num_triangles()).flat_map(move |_| [f.x, f.y, f.z])
+            }),
+        );
+        s.push_str("      </CellData>\n      <Polys>\n");
+        s.push_str(
+            "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n          ",
+        );
+        let mut base = 0usize;
+        for m in meshes {
+            for t in m.wall().triangles() {
+                let _ = write!(
+                    s,
+                    "{} {} {} ",
+                    base + t[0] as usize,
+                    base + t[1] as usize,
+                    base + t[2] as usize
+                );
+            }
+            base += m.wall().num_vertices();
+        }
+        s.push_str("\n        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n          ");
+        for k in 0..nt {
+            let _ = write!(s, "{} ", 3 * (k + 1));
+        }
+        s.push_str(
+            "\n        </DataArray>\n      </Polys>\n    </Piece>\n  </PolyData>\n</VTKFile>\n",
+        );
+        s
+    }
+
+    /// Writes the mesh-wall snapshot (`path`) atomically.
+    pub fn write_meshes_vtp(&self, path: &Path) -> Result<()> {
+        crate::write_atomic(path, self.meshes_vtp().as_bytes())
+    }
+
     /// Writes the balls snapshot (`path`) atomically.
     pub fn write_balls_vtp(&self, path: &Path) -> Result<()> {
         crate::write_atomic(path, self.balls_vtp().as_bytes())

@@ -324,3 +324,39 @@ fn study_run_writes_its_files_and_resumes() {
     );
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// Issue 11's plate-load example: the shipped scenario (a mesh plate read from an OBJ file,
+/// placed, moved by a stage) runs, records the plate's force and travel, and writes the plate as
+/// VTK; the plate meets the bed and is pushed back.
+#[test]
+fn the_plate_load_scenario_presses_a_mesh_plate_into_the_bed() {
+    let d = scratch("plate");
+    let scenario = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/plate_load.toml"
+    );
+    let out = d.join("o");
+    let (code, _, err) = pavegrid(&["run", scenario, "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let vtp = std::fs::read_to_string(out.join("meshes_load.vtp")).unwrap();
+    assert!(
+        vtp.contains("NumberOfPolys=\"24\""),
+        "the 24-triangle plate"
+    );
+    let hist = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let mut lines = hist.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (dz, fz) = (col("mesh_displacement.plate.z"), col("mesh_force.plate.z"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let last = rows.last().unwrap();
+    // 50,000 cycles at 0.1 m/s: the plate travels some 3 cm (the step is automatic).
+    assert!(last[dz] < -0.02 && last[dz] > -0.05, "travel {}", last[dz]);
+    // The balls push the plate up (+z) once it reaches them, and not before.
+    assert_eq!(rows[0][fz], 0.0);
+    let max_up = rows.iter().map(|r| r[fz]).fold(0.0, f64::max);
+    assert!(max_up > 10.0, "largest upward force {max_up} N");
+    std::fs::remove_dir_all(&d).ok();
+}

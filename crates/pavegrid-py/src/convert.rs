@@ -218,6 +218,55 @@ pub fn id_pairs(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<(u64, u64)>>
     Ok(v.chunks_exact(2).map(|c| (c[0], c[1])).collect())
 }
 
+/// Triangles as an `(m, 3)` array of vertex indices (integers in 0..2³²).
+pub fn index_triples(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<[u32; 3]>> {
+    let py = obj.py();
+    let np = numpy_module(py)?;
+    let arr = np.call_method1("asarray", (obj,)).map_err(|e| {
+        invalid(
+            name,
+            type_name(obj),
+            format!(
+                "must be an (m, 3) array of vertex indices ({})",
+                e.value(py)
+            ),
+        )
+    })?;
+    let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
+    match shape.as_slice() {
+        [_, 3] => {}
+        s => return Err(invalid(name, shape_text(s), "must have shape (m, 3)")),
+    }
+    if shape[0] == 0 {
+        return Ok(Vec::new());
+    }
+    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+    if kind != "i" && kind != "u" {
+        return Err(invalid(
+            name,
+            format!("dtype {}", arr.getattr("dtype")?.str()?),
+            "vertex indices must be integers",
+        ));
+    }
+    let (lo, hi): (i128, i128) = (
+        arr.call_method0("min")?.extract()?,
+        arr.call_method0("max")?.extract()?,
+    );
+    if lo < 0 || hi > u32::MAX as i128 {
+        return Err(invalid(
+            name,
+            if lo < 0 { lo } else { hi },
+            "vertex indices are integers in [0, 4294967295]",
+        ));
+    }
+    let flat = arr
+        .call_method1("astype", (np.getattr("uint32")?,))?
+        .call_method0("ravel")?;
+    let a = flat.cast_into::<PyArray1<u32>>()?;
+    let v = a.readonly().as_array().to_vec();
+    Ok(v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+}
+
 /// Three axis flags (x, y, z), from a bool (all three) or a sequence of three bools.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Axes(pub [bool; 3]);

@@ -2,8 +2,8 @@
 //! releases the GIL around long calls and maps errors; all physics stays in dem-core.
 
 use crate::convert::{
-    Axes, array_n3, array1, floats_each, from_map, id_pairs, kwargs_map, str_array, to_py, vec2,
-    vec3, vec3_each, vec3s,
+    Axes, array_n3, array1, floats_each, from_map, id_pairs, index_triples, kwargs_map, str_array,
+    to_py, vec2, vec3, vec3_each, vec3s,
 };
 use crate::error::{IntoPy, ToPyErr, core, guard, invalid, released, watched_outcome};
 use crate::watch::Runs;
@@ -440,6 +440,107 @@ impl PyModel {
         core(|| self.inner.set_wall_velocity(name, v, radial))
     }
 
+    /// Adds a triangle-mesh wall, from a file (``path``: ``.stl`` binary or ASCII, ``.obj``) or
+    /// from ``vertices`` (n, 3) (m) and ``triangles`` (m, 3) (vertex indices), placed by a
+    /// rotation ``rotation_deg`` (axis × angle, degrees) about the origin and then
+    /// ``translation`` (m). Vertices closer than ``weld_tolerance`` (m; default 1e-7 of the
+    /// bounding-box diagonal) are welded; ``smooth_angle`` (degrees, default 20) merges contacts
+    /// across gentle concave creases. Contacts are routed by ``group`` like any wall's.
+    #[pyo3(signature = (name, path = None, *, vertices = None, triangles = None, group = "wall", weld_tolerance = None, smooth_angle = None, translation = None, rotation_deg = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn add_mesh_wall(
+        &mut self,
+        name: &str,
+        path: Option<PathBuf>,
+        vertices: Option<&Bound<'_, PyAny>>,
+        triangles: Option<&Bound<'_, PyAny>>,
+        group: &str,
+        weld_tolerance: Option<f64>,
+        smooth_angle: Option<f64>,
+        translation: Option<&Bound<'_, PyAny>>,
+        rotation_deg: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let mut spec = dem_core::mesh::MeshWallSpec::from_arrays(
+            name,
+            vertices
+                .map(|v| vec3s(v, "vertices"))
+                .transpose()?
+                .unwrap_or_default(),
+            triangles
+                .map(|t| index_triples(t, "triangles"))
+                .transpose()?
+                .unwrap_or_default(),
+        );
+        spec.file = path;
+        spec.group = group.to_string();
+        spec.weld_tolerance = weld_tolerance;
+        spec.smooth_angle = smooth_angle;
+        if let Some(t) = translation {
+            spec.translation = vec3(t, "translation")?;
+        }
+        if let Some(r) = rotation_deg {
+            spec.rotation_deg = vec3(r, "rotation_deg")?;
+        }
+        core(|| spec.add_to(&mut self.inner, name)).map(|_| ())
+    }
+
+    /// The mesh-wall names, in creation order.
+    #[getter]
+    fn mesh_names(&self) -> Vec<String> {
+        self.inner
+            .mesh_walls()
+            .iter()
+            .map(|m| m.name.clone())
+            .collect()
+    }
+
+    /// Sets a mesh wall's rigid motion: ``velocity`` (m/s) and ``angular_velocity`` (rad/s)
+    /// about the world point ``about`` (m; ``None`` keeps its reference point, at first the
+    /// mean of its vertices), which moves with the mesh.
+    #[pyo3(signature = (name, velocity, angular_velocity = None, about = None))]
+    fn set_mesh_motion(
+        &mut self,
+        name: &str,
+        velocity: &Bound<'_, PyAny>,
+        angular_velocity: Option<&Bound<'_, PyAny>>,
+        about: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let v = vec3(velocity, "velocity")?;
+        let w = angular_velocity
+            .map(|w| vec3(w, "angular_velocity"))
+            .transpose()?
+            .unwrap_or([0.0; 3]);
+        let q = about.map(|q| vec3(q, "about")).transpose()?;
+        core(|| self.inner.set_mesh_motion(name, v, w, q))
+    }
+
+    /// What the balls did to mesh wall ``name`` in the last cycle: a dict of ``force`` (N) and
+    /// ``moment`` (N·m, about its reference point), shape ``(3,)`` each, ``normal_force`` (N,
+    /// Σ F·n, compression positive), ``contacts`` (active) and ``reference_point`` (m).
+    fn mesh_load<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyDict>> {
+        let k = core(|| self.inner.mesh_index(name))?;
+        let l = self.inner.mesh_load(k);
+        let d = PyDict::new(py);
+        d.set_item("force", array1(py, arr(&l.force).to_vec()))?;
+        d.set_item("moment", array1(py, arr(&l.moment).to_vec()))?;
+        d.set_item("normal_force", l.normal_force)?;
+        d.set_item("contacts", l.contacts)?;
+        let q = self.inner.mesh_walls()[k].about();
+        d.set_item("reference_point", array1(py, q.to_vec()))?;
+        Ok(d)
+    }
+
+    /// The vertices of mesh wall ``name`` in their current (world) positions (m), shape (n, 3).
+    fn mesh_vertices<'py>(
+        &self,
+        py: Python<'py>,
+        name: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let k = core(|| self.inner.mesh_index(name))?;
+        let w = self.inner.mesh_walls()[k].wall();
+        array_n3(py, (0..w.num_vertices() as u32).map(|v| w.world_vertex(v)))
+    }
+
     /// Total force the balls exerted on wall ``name`` in the last cycle (N), shape ``(3,)``.
     fn wall_force<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let w = self.wall(name)?;
@@ -774,19 +875,24 @@ impl PyModel {
     }
 
     /// Writes VTK PolyData snapshots for ParaView: the balls to ``balls_path`` and, if given,
-    /// the active ball-ball contacts to ``contacts_path`` (``.vtp``).
-    #[pyo3(signature = (balls_path, contacts_path = None))]
+    /// the active ball-ball contacts to ``contacts_path`` and the mesh walls in their poses to
+    /// ``meshes_path`` (``.vtp``).
+    #[pyo3(signature = (balls_path, contacts_path = None, meshes_path = None))]
     fn write_vtk(
         &self,
         py: Python<'_>,
         balls_path: PathBuf,
         contacts_path: Option<PathBuf>,
+        meshes_path: Option<PathBuf>,
     ) -> PyResult<()> {
         let m = &self.inner;
         released(py, || {
             m.write_balls_vtp(&balls_path)?;
             if let Some(c) = &contacts_path {
                 m.write_contacts_vtp(c)?;
+            }
+            if let Some(p) = &meshes_path {
+                m.write_meshes_vtp(p)?;
             }
             Ok::<_, dem_core::Error>(())
         })

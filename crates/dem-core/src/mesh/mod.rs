@@ -88,9 +88,13 @@
 //! walls; a ball sliding across edges and vertices keeps one steady contact and its shear
 //! history; a moving and a spinning plate carry a ball).
 //!
-//! Still to do (issue 11): checkpoints (a model with mesh walls refuses to save, naming why),
-//! a servo on a mesh's normal force, TOML scenarios (`[[mesh_walls]] file = …`), VTK output of
-//! the mesh in its pose, Python's `Model.add_mesh_wall`, the contact table and measurements
+//! Also in: checkpoints (restart bitwise), TOML scenarios ([`MeshWallSpec`] as `[[mesh_walls]]`,
+//! stage `mesh_motions`, history items `mesh_force` / `mesh_displacement`), VTK
+//! ([`crate::Model::meshes_vtp`]) and Python (`Model.add_mesh_wall`, `set_mesh_motion`,
+//! `mesh_load`, `mesh_vertices`). `scenarios/plate_load.toml` is a plate-load test with a mesh
+//! plate read from an OBJ file.
+//!
+//! Still to do (issue 11): a servo on a mesh's normal force, the contact table and measurements
 //! (mesh contacts are not listed there yet), the 10⁵-triangle bench, and the per-chunk scratch
 //! of the force pass (allocated each cycle per chunk of pairs).
 
@@ -104,12 +108,14 @@ mod contacts;
 mod io;
 #[cfg(test)]
 mod model_tests;
+mod spec;
 #[cfg(test)]
 mod tests;
 
 pub use contacts::{MeshAcc, MeshBody, MeshContactArray, MeshContacts, MeshSlot};
 pub(crate) use contacts::{NewMeshPairs, forces_ball_mesh};
 pub use io::{SourceLocation, TriangleSoup, WeldTolerance, parse_obj, parse_stl, read_soup, weld};
+pub use spec::{MeshMotion, MeshWallSpec};
 
 use crate::error::{Error, Result};
 use crate::math::{Vec3, dot3, v3};

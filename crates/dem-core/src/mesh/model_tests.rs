@@ -360,3 +360,46 @@ fn a_model_with_mesh_walls_restarts_bitwise() {
     assert!(m.mesh_walls()[4].displacement()[2] > 1e-3);
     assert!(m.mesh_load(4).contacts > 20, "{}", m.mesh_load(4).contacts);
 }
+
+/// Scenario files: a `[[mesh_walls]]` entry from vertices and triangles is placed and moved as
+/// it says; bad entries name the field.
+#[test]
+fn scenario_mesh_walls_are_built_and_bad_ones_named() {
+    let base = "[[mesh_walls]]\nname = \"lid\"\nvertices = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]\ntriangles = [[0, 1, 2]]\n";
+    let s = crate::scenario::Scenario::from_toml(
+        &format!("{base}translation = [0.0, 0.0, 0.5]\nrotation_deg = [0.0, 0.0, 90.0]\nvelocity = [0.0, 0.0, -1.0]\n"),
+        "t.toml",
+    )
+    .unwrap();
+    let m = s.build().unwrap();
+    let w = &m.mesh_walls()[0];
+    assert_eq!(w.group, "wall");
+    assert_eq!(w.velocity(), [0.0, 0.0, -1.0]);
+    let p = w.wall().world_vertex(1); // (1, 0, 0) turned 90° about z, lifted 0.5
+    assert!((p[0]).abs() < 1e-12 && (p[1] - 1.0).abs() < 1e-12 && (p[2] - 0.5).abs() < 1e-12);
+    let cases = [
+        (format!("{base}file = \"x.stl\"\n"), "mesh_walls[0].file"),
+        (
+            "[[mesh_walls]]\nname = \"lid\"\n".to_string(),
+            "give a mesh file or vertices and triangles",
+        ),
+        (format!("{base}weld_tolerance = -1.0\n"), "mesh_walls[0].weld_tolerance"),
+        (format!("{base}smooth_angle = 95.0\n"), "mesh_walls[0].smooth_angle"),
+        (
+            "[[mesh_walls]]\nname = \"lid\"\nvertices = [[0.0, 0.0, 0.0]]\ntriangles = [[0, 1, 2]]\n"
+                .to_string(),
+            "mesh_walls[0].triangles[0]",
+        ),
+        (
+            format!("{base}\n[[stages]]\nname = \"s\"\ncycles = 1\nmesh_motions = [{{ mesh = \"lit\" }}]\n"),
+            "unknown mesh wall `lit`",
+        ),
+    ];
+    for (text, want) in cases {
+        let e = crate::scenario::Scenario::from_toml(&text, "t.toml")
+            .and_then(|s| s.validate())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(want), "{text}\n→ {e}");
+    }
+}

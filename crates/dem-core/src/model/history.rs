@@ -23,6 +23,14 @@ fn value(item: &HistoryItem, m: &Model) -> f64 {
         HistoryItem::WallDisplacement { wall: w, axis } => wall(w)
             .map(|k| m.walls()[k].displacement[*axis])
             .unwrap_or(nan),
+        HistoryItem::MeshForce { mesh, axis } => m
+            .mesh_index(mesh)
+            .map(|k| m.mesh_load(k).force[*axis])
+            .unwrap_or(nan),
+        HistoryItem::MeshDisplacement { mesh, axis } => m
+            .mesh_index(mesh)
+            .map(|k| m.mesh_walls()[k].displacement()[*axis])
+            .unwrap_or(nan),
         HistoryItem::BallPosition { id, axis } => {
             ball(id).map(|i| m.balls().pos[i][*axis]).unwrap_or(nan)
         }
@@ -48,6 +56,10 @@ fn validate(item: &HistoryItem, m: &Model) -> Result<()> {
         HistoryItem::WallStress { wall } => m.wall_index(wall).map(|_| ()),
         HistoryItem::WallForce { wall, axis } | HistoryItem::WallDisplacement { wall, axis } => {
             m.wall_index(wall)?;
+            axis_ok(*axis)
+        }
+        HistoryItem::MeshForce { mesh, axis } | HistoryItem::MeshDisplacement { mesh, axis } => {
+            m.mesh_index(mesh)?;
             axis_ok(*axis)
         }
         HistoryItem::BallPosition { id, axis }
