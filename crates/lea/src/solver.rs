@@ -27,8 +27,8 @@ use crate::kernel::{self, F_P, F_Q, F_S, F_T, F_U, F_W, LayerConsts, LayerKernel
 use crate::load::{CircularLoad, Point};
 use crate::response::{Response, SymmetricTensor};
 use crate::special::{
-    BESSEL_ASYMPTOTIC_FROM, BESSEL_SERIES_TO, BesselPieces, bessel_j0_j1, bessel_j0_zeros,
-    gauss_legendre,
+    BESSEL_ASYMPTOTIC_FROM, BESSEL_SERIES_TO, BESSEL_TABLE_PER_UNIT, BesselPieces, bessel_j0_j1,
+    bessel_j0_zeros, gauss_legendre,
 };
 use crate::structure::Structure;
 use rayon::prelude::*;
@@ -557,15 +557,17 @@ fn sum_nodes<const AXIS: bool>(nodes: &[f64], g: &[[f64; 7]], r: f64) -> [f64; 6
     let p = BesselPieces::get();
     let mut a = [0.0f64; 6];
     let (n, w) = (&nodes[..series_end], &g[..series_end]);
-    add_nodes::<AXIS>(&mut a, n, w, r, BesselPieces::series);
+    add_nodes::<AXIS>(&mut a, n, w, r, |m| BesselPieces::series(m * r));
     let (n, w) = (&nodes[series_end..table_end], &g[series_end..table_end]);
-    add_nodes::<AXIS>(&mut a, n, w, r, |x| p.table(x));
+    // the table takes 8·m·r as m·(8r) (the same bits, a product less per node)
+    let r8 = r * BESSEL_TABLE_PER_UNIT;
+    add_nodes::<AXIS>(&mut a, n, w, r, |m| p.table_eighths(m * r8));
     let (n, w) = (&nodes[table_end..], &g[table_end..nodes.len()]);
-    add_nodes::<AXIS>(&mut a, n, w, r, |x| p.hankel(x));
+    add_nodes::<AXIS>(&mut a, n, w, r, |m| p.hankel(m * r));
     a
 }
 
-/// Adds the nodes' terms to the six sums `a` of [`sum_nodes`], J0, J1 and J1/x of m·r from `bessel`.
+/// Adds the nodes' terms to the six sums `a` of [`sum_nodes`], J0, J1 and J1/x of m·r from `bessel(m)`.
 #[inline(always)]
 fn add_nodes<const AXIS: bool>(
     a: &mut [f64; 6],
@@ -576,7 +578,7 @@ fn add_nodes<const AXIS: bool>(
 ) {
     let inv_r = 1.0 / r;
     for (&m, g) in nodes.iter().zip(g) {
-        let (j0, j1, j1x) = bessel(m * r);
+        let (j0, j1, j1x) = bessel(m);
         let q = if AXIS {
             g[6] * m * j1x
         } else {

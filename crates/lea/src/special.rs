@@ -282,6 +282,8 @@ const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
 /// Up to this x, J0 and J1 come from their power series ([`BesselPieces::series`]).
 pub(crate) const BESSEL_SERIES_TO: f64 = 1.0;
+/// The table's intervals per unit of x ([`BesselPieces::table_eighths`] takes 8x).
+pub(crate) const BESSEL_TABLE_PER_UNIT: f64 = FINE_PER_UNIT;
 
 /// The three evaluations of J0(x), J1(x) and J1(x)/x for x ≥ 0, each for its own range: the power series
 /// for x ≤ [`BESSEL_SERIES_TO`], the eighth-unit polynomials on (1, [`BESSEL_ASYMPTOTIC_FROM`]), the Hankel
@@ -309,11 +311,19 @@ impl BesselPieces {
     /// The eighth-unit Taylor polynomials, [`BESSEL_SERIES_TO`] < x < [`BESSEL_ASYMPTOTIC_FROM`].
     #[inline(always)]
     pub(crate) fn table(self, x: f64) -> (f64, f64, f64) {
+        self.table_eighths(x * FINE_PER_UNIT)
+    }
+
+    /// [`BesselPieces::table`] of x = `x8`/8, for a caller that has 8x at the cost of x: m·(8r) is
+    /// 8·(m·r) to the bit (scaling by a power of two commutes with rounding), a product less per node.
+    #[inline(always)]
+    pub(crate) fn table_eighths(self, x8: f64) -> (f64, f64, f64) {
+        let x = x8 * (1.0 / FINE_PER_UNIT); // exact
         // the interval: k = round(u), u = (x − 1)·8 − 1/2 = 8x − 8.5 (exact: 8x and u lie on the grid of
         // 8x's last bit, 8.5 on a coarser one), by adding 1.5·2⁵² (the integer lands in the low mantissa
         // bits; no float-to-integer conversion). At an interval boundary either neighbour may be
         // chosen, and both reach it (|e| ≤ 1/2).
-        let u = x * FINE_PER_UNIT - (FINE_PER_UNIT + 0.5);
+        let u = x8 - (FINE_PER_UNIT + 0.5);
         let y = u + ROUND_MAGIC;
         let kf = y - ROUND_MAGIC; // exact
         let k = (y.to_bits() & 0xffff_ffff) as usize;
