@@ -6,8 +6,13 @@
 //! ```text
 //! cargo bench --bench peer_runner -- DATA [--length L] [--threads N] [--settle NS] [--steps NB]
 //!     [--skin M] [--gravity-factor G] [--time-step DT] [--restitution E] [--stage-times]
+//!     [--mesh-walls N]
 //! cargo bench --bench peer_runner -- --check-restitution     # two-ball and ball-wall rebounds
 //! ```
+//!
+//! `--mesh-walls N` makes the six walls triangle meshes (issue 11's bench): squares of N × N quads
+//! in the face planes, 12 N² triangles in all (N = 91: 99,372), with the plane walls' contact
+//! model.
 //!
 //! `--stage-times` also prints a `STAGES` line: the timed steps' wall time per stage of the cycle
 //! (`Model::set_stage_timing`; the clock is read twice per stage, so time the run without it).
@@ -61,6 +66,7 @@ const FRICTION: f64 = 0.4;
 
 const USAGE: &str = "usage: cargo bench --bench peer_runner -- DATA [--length L] [--threads N] [--settle NS] \
 [--steps NB] [--skin M] [--gravity-factor G] [--time-step DT] [--restitution E] [--stage-times]
+       [--mesh-walls N]
        cargo bench --bench peer_runner -- --check-restitution [--restitution E]
 DATA: a LAMMPS data file from gen_packing.py or LIGGGHTS write_data (Atoms: id type diameter density x y z;
 optional Velocities: id vx vy vz wx wy wz). L: side of the wall cube (m); default: `L=` in the title line.
@@ -95,6 +101,8 @@ struct Args {
     restitution: f64,
     check_restitution: bool,
     stage_times: bool,
+    /// `--mesh-walls N`: the six walls as mesh squares of N × N quads (12 N² triangles).
+    mesh_walls: Option<u32>,
     /// Options this runner does not know (an error unless it has nothing to run: `cargo bench`
     /// hands criterion's options to every bench).
     unknown: Vec<String>,
@@ -113,6 +121,7 @@ fn parse_args() -> Result<Args, String> {
         restitution: 0.5,
         check_restitution: false,
         stage_times: false,
+        mesh_walls: None,
         unknown: Vec::new(),
     };
     let mut it = std::env::args().skip(1);
@@ -136,6 +145,7 @@ fn parse_args() -> Result<Args, String> {
             "--restitution" => a.restitution = num("--restitution", it.next())?,
             "--check-restitution" => a.check_restitution = true,
             "--stage-times" => a.stage_times = true,
+            "--mesh-walls" => a.mesh_walls = Some(num("--mesh-walls", it.next())?),
             x if x.starts_with('-') => a.unknown.push(x.to_string()),
             x => {
                 if a.data.replace(x.to_string()).is_some() {
@@ -390,8 +400,32 @@ fn build(atoms: &[Atom], length: f64, a: &Args) -> Result<Model, String> {
     };
     let mut m = Model::new(params).map_err(|e| e.to_string())?;
     m.set_threads(Some(a.threads)).map_err(|e| e.to_string())?;
-    m.add_cuboid_vessel([0.0; 3], [length; 3])
-        .map_err(|e| e.to_string())?;
+    match a.mesh_walls {
+        None => {
+            m.add_cuboid_vessel([0.0; 3], [length; 3])
+                .map_err(|e| e.to_string())?;
+        }
+        Some(n) => {
+            // Six squares in the cube's face planes, 5 % wider than a face on each side (no
+            // ball reaches a rim); the same contacts as the plane walls (dem-core's
+            // `a_box_of_mesh_squares_gives_the_plane_walls_bits`).
+            let (lo, w) = (-0.05 * length, 1.1 * length);
+            let faces = [
+                ("x_lo", [0.0, lo, lo], [0.0, w, 0.0], [0.0, 0.0, w]),
+                ("x_hi", [length, lo, lo], [0.0, w, 0.0], [0.0, 0.0, w]),
+                ("y_lo", [lo, 0.0, lo], [w, 0.0, 0.0], [0.0, 0.0, w]),
+                ("y_hi", [lo, length, lo], [w, 0.0, 0.0], [0.0, 0.0, w]),
+                ("z_lo", [lo, lo, 0.0], [w, 0.0, 0.0], [0.0, w, 0.0]),
+                ("z_hi", [lo, lo, length], [w, 0.0, 0.0], [0.0, w, 0.0]),
+            ];
+            for (name, o, u, v) in faces {
+                let sq = dem_core::mesh::MeshWall::grid_rectangle(name, o, u, v, n, n)
+                    .map_err(|e| e.to_string())?;
+                m.add_mesh_wall(name, "wall", sq)
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+    }
     let specs: Vec<BallSpec> = atoms
         .iter()
         .map(|t| BallSpec {
@@ -425,7 +459,14 @@ fn translational_ke(m: &Model) -> f64 {
 fn contact_counts(m: &Model) -> (f64, usize, usize) {
     let c = m.contacts();
     let pp = c.hill_bb.state.iter().filter(|s| s.overlap > 0.0).count();
-    let pw = c.hill_bw.state.iter().filter(|s| s.overlap > 0.0).count();
+    let pw = c.hill_bw.state.iter().filter(|s| s.overlap > 0.0).count()
+        + m.mesh_contacts()
+            .hill_bm
+            .slots
+            .iter()
+            .flatten()
+            .filter(|s| s.gap < 0.0)
+            .count();
     (2.0 * pp as f64 / m.ball_count() as f64, pw, c.hill_bb.len())
 }
 

@@ -20,7 +20,7 @@ use crate::contact::ContactOut;
 use crate::contact_model::ContactLaw;
 use crate::error::{Error, Result};
 use crate::math::Vec3;
-use crate::mesh::{MeshAcc, MeshBody, MeshContactArray, MeshFeature, MeshSlot, MeshWall};
+use crate::mesh::{Lists, MeshAcc, MeshBody, MeshContactArray, MeshFeature, MeshSlot, MeshWall};
 use crate::model::Model;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use ndarray::Array2;
@@ -131,10 +131,10 @@ fn write_pairs<L: ContactLaw>(
         .with_data(&states(&mut a.fresh.iter(), n)?)
         .create("fresh")?;
     g.new_dataset_builder()
-        .with_data(&a.cand_start)
+        .with_data(&a.cands.start)
         .create("cand_start")?;
     g.new_dataset_builder()
-        .with_data(&a.cands)
+        .with_data(&a.cands.items)
         .create("cands")?;
     let mut slot_start = vec![0u32];
     let mut feature = Vec::new();
@@ -268,7 +268,8 @@ pub(super) fn read(m: &mut Model, g: &hdf5::Group, path: &Path) -> Result<Vec<Co
     crate::for_each_mesh_array!(m.mesh_contacts, |a, L| {
         if res.is_ok() && cg.group(L::NAME).is_ok() {
             match read_pairs::<L>(&cg, path, n_balls, &sizes) {
-                Ok((arr, o)) => {
+                Ok((mut arr, o)) => {
+                    arr.index_features(&m.meshes);
                     *a = arr;
                     outs.extend(o);
                 }
@@ -361,8 +362,13 @@ fn read_pairs<L: ContactLaw>(
             .into_iter()
             .map(|r| L::unpack(&r.to_vec()))
             .collect(),
-        cand_start,
-        cands,
+        cands: Lists {
+            start: cand_start,
+            items: cands,
+        },
+        edges: Lists::default(),
+        verts: Lists::default(),
+        local: Vec::new(),
         slots: Vec::with_capacity(n),
     };
     for k in 0..n {

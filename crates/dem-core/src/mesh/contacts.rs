@@ -4,20 +4,24 @@
 //!
 //! # Pairs, candidates and contacts
 //! At each neighbour rebuild every ball routed to a mesh (by the assignment table, the ball's
-//! group against the mesh's group) keeps the triangles within `radius + 2 · skin` of its centre
+//! group against the mesh's group) keeps the triangles within `radius + skin` of its centre
 //! ([`MeshWall::candidates_into`]); a ball with candidates is a **pair** (ball, mesh). Between
 //! rebuilds a ball moves less than the skin relative to every surface (the rebuild rule counts the
 //! meshes' motion with the walls'), so each cycle the pair's contacts — the local minima of the
-//! distance within `radius + skin` ([`MeshWall::contacts_among`]) — are found among its candidates
-//! alone, with the same result as the full query. A contact with a positive gap carries no force
-//! (as a plane wall's contact within the skin), but counts in the time-step estimate.
+//! distance within `radius`, i.e. touching ([`MeshWall::contacts_among`]) — are found among its
+//! candidates alone, with the same result as the full query.
+//!
+//! A pair without a touching contact carries no force. For the time-step estimate it counts as
+//! a contact about to close: its fresh state's stiffnesses on every axis (the largest of the
+//! normal and shear ones; a plane wall's open contact counts along its normal), so a ball
+//! approaching a mesh already has a small enough step.
 //!
 //! Each cycle a pair's contacts take over the states of the last cycle's by
 //! [`MeshWall::carry_history`]'s rule (same feature, else a neighbouring feature, else the
 //! nearest point within the ball radius), so shear history follows a contact across edges; a
-//! contact with no predecessor starts from the pair's fresh state. Mesh contacts are dry: a wet
-//! bridge or a bond does not form against a mesh (nothing makes one), and a pair whose ball has no
-//! candidate at a rebuild is dropped with its history.
+//! contact with no predecessor starts from the pair's fresh state, as does one that opened and
+//! closed again. Mesh contacts are dry: a wet bridge or a bond does not form against a mesh
+//! (nothing makes one), and a pair whose ball has no candidate at a rebuild is dropped.
 //!
 //! # Output and sums
 //! A pair writes **one** output slot (after every contact array's slots): the sum of its contacts'
@@ -26,7 +30,7 @@
 //! reference point, normal force, Σ k_n, power) is summed per chunk of [`MESH_CHUNK`] pairs and
 //! the chunk sums are added in chunk order: the same bits at any thread count.
 
-use super::{MeshContact, MeshFeature, MeshScratch, MeshWall};
+use super::{Features, MeshContact, MeshFeature, MeshScratch, MeshWall};
 use crate::body::BallStore;
 use crate::contact::{ContactKernel, ContactOut, KernelReport, StiffRow, stiff_row, write_out};
 use crate::contact_model::{ContactLaw, Kinematics};
@@ -187,6 +191,42 @@ pub struct MeshSlot<S> {
     pub state: S,
 }
 
+/// Lists of u32, one per pair, in one buffer: pair k's are `items[start[k]..start[k + 1]]`.
+#[derive(Debug, Clone)]
+pub(crate) struct Lists {
+    pub(crate) start: Vec<u32>,
+    pub(crate) items: Vec<u32>,
+}
+
+impl Default for Lists {
+    fn default() -> Self {
+        Lists {
+            start: vec![0],
+            items: Vec::new(),
+        }
+    }
+}
+
+impl Lists {
+    fn clear(&mut self) {
+        self.start.clear();
+        self.start.push(0);
+        self.items.clear();
+    }
+    /// Closes the list of the next pair (its items were appended to `items`).
+    fn close(&mut self) {
+        self.start.push(self.items.len() as u32);
+    }
+    fn push(&mut self, v: &[u32]) {
+        self.items.extend_from_slice(v);
+        self.close();
+    }
+    /// Pair k's list.
+    pub(crate) fn get(&self, k: usize) -> &[u32] {
+        &self.items[self.start[k] as usize..self.start[k + 1] as usize]
+    }
+}
+
 /// The ball–mesh pairs of one contact model, sorted by (ball index, mesh index).
 #[derive(Debug, Clone)]
 pub struct MeshContactArray<L: ContactLaw> {
@@ -196,9 +236,13 @@ pub struct MeshContactArray<L: ContactLaw> {
     pub entry: Vec<u32>,
     /// The state a new contact of the pair starts from.
     pub(crate) fresh: Vec<L::State>,
-    /// Pair k's candidate triangles are `cands[cand_start[k]..cand_start[k + 1]]`.
-    pub(crate) cand_start: Vec<u32>,
-    pub(crate) cands: Vec<u32>,
+    /// Each pair's candidate triangles (from the rebuild), and their edges and vertices
+    /// ([`MeshWall::candidate_features`]: derived from the candidates, not checkpointed).
+    pub(crate) cands: Lists,
+    pub(crate) edges: Lists,
+    pub(crate) verts: Lists,
+    /// Aligned with `cands.items`: each candidate's places in its pair's `edges` and `verts`.
+    pub(crate) local: Vec<[u32; 6]>,
     /// Each pair's contacts, in feature order.
     pub slots: Vec<Vec<MeshSlot<L::State>>>,
 }
@@ -209,8 +253,10 @@ impl<L: ContactLaw> Default for MeshContactArray<L> {
             keys: Vec::new(),
             entry: Vec::new(),
             fresh: Vec::new(),
-            cand_start: vec![0],
-            cands: Vec::new(),
+            cands: Lists::default(),
+            edges: Lists::default(),
+            verts: Lists::default(),
+            local: Vec::new(),
             slots: Vec::new(),
         }
     }
@@ -235,13 +281,11 @@ impl<L: ContactLaw> MeshContactArray<L> {
 
     /// Replaces the pairs by `new` (sorted by key): a pair that existed before with the same key
     /// and table row keeps its contacts (and so their history).
-    pub(crate) fn rebuild_from(&mut self, new: Vec<NewPair<L::State>>) {
+    pub(crate) fn rebuild_from(&mut self, new: Vec<NewPair<L::State>>, meshes: &[MeshBody]) {
         let mut old_slots = std::mem::take(&mut self.slots);
         let old_keys = std::mem::take(&mut self.keys);
         let old_entry = std::mem::take(&mut self.entry);
         self.fresh.clear();
-        self.cand_start.clear();
-        self.cand_start.push(0);
         self.cands.clear();
         let mut p = 0;
         for (key, row, fresh, cands) in new {
@@ -256,15 +300,32 @@ impl<L: ContactLaw> MeshContactArray<L> {
             self.keys.push(key);
             self.entry.push(row);
             self.fresh.push(fresh);
-            self.cands.extend_from_slice(&cands);
-            self.cand_start.push(self.cands.len() as u32);
+            self.cands.push(&cands);
             self.slots.push(slots);
+        }
+        self.index_features(meshes);
+    }
+
+    /// Derives each pair's candidate edges and vertices from its candidate triangles.
+    pub(crate) fn index_features(&mut self, meshes: &[MeshBody]) {
+        self.edges.clear();
+        self.verts.clear();
+        self.local.clear();
+        for (k, key) in self.keys.iter().enumerate() {
+            meshes[key.1 as usize].wall.candidate_features(
+                self.cands.get(k),
+                &mut self.edges.items,
+                &mut self.verts.items,
+                &mut self.local,
+            );
+            self.edges.close();
+            self.verts.close();
         }
     }
 
     /// Renumbers the balls (`map[old] = new`, `u32::MAX`: deleted, its pairs dropped) and
     /// re-sorts the pairs.
-    pub(crate) fn renumber_balls(&mut self, map: &[u32]) {
+    pub(crate) fn renumber_balls(&mut self, map: &[u32], meshes: &[MeshBody]) {
         let mut idx: Vec<usize> = (0..self.len())
             .filter(|&k| map[self.keys[k].0 as usize] != u32::MAX)
             .collect();
@@ -273,12 +334,9 @@ impl<L: ContactLaw> MeshContactArray<L> {
         let keys = idx.iter().map(|&k| key(k)).collect();
         let entry = idx.iter().map(|&k| self.entry[k]).collect();
         let fresh = idx.iter().map(|&k| self.fresh[k]).collect();
-        let mut cand_start = vec![0u32];
-        let mut cands = Vec::new();
+        let mut cands = Lists::default();
         for &k in &idx {
-            let r = self.cand_start[k] as usize..self.cand_start[k + 1] as usize;
-            cands.extend_from_slice(&self.cands[r]);
-            cand_start.push(cands.len() as u32);
+            cands.push(self.cands.get(k));
         }
         let slots = idx
             .iter()
@@ -288,10 +346,13 @@ impl<L: ContactLaw> MeshContactArray<L> {
             keys,
             entry,
             fresh,
-            cand_start,
             cands,
+            edges: Lists::default(),
+            verts: Lists::default(),
+            local: Vec::new(),
             slots,
         };
+        self.index_features(meshes);
     }
 
     /// Elastic strain energy of every contact (J), in pair order.
@@ -302,15 +363,24 @@ impl<L: ContactLaw> MeshContactArray<L> {
             .sum()
     }
 
-    /// The time-step estimate's row of each pair: the sum of its contacts' rows.
+    /// The time-step estimate's row of each pair: the sum of its contacts' rows, or for a pair
+    /// without a touching contact its fresh state's stiffnesses on every axis (see the module
+    /// docs).
     pub(crate) fn rows(&self, balls: &BallStore, out: &mut [StiffRow]) {
-        for ((&(i, _), slots), row) in self.keys.iter().zip(&self.slots).zip(out.iter_mut()) {
+        let pairs = self.keys.iter().zip(&self.slots).zip(&self.fresh);
+        for (((&(i, _), slots), fresh), row) in pairs.zip(out.iter_mut()) {
             let r = balls.radius[i as usize];
             let mut acc = StiffRow::default();
             for c in slots {
                 let x = stiff_row(&L::stiffness(&c.state), &v3(c.normal), r + 0.5 * c.gap, 0.0);
                 acc.trans += x.trans;
                 acc.rot1 += x.rot1;
+            }
+            if slots.is_empty() {
+                let st = L::stiffness(fresh);
+                let k = st.kn.max(st.ks);
+                acc.trans = Vec3::repeat(k);
+                acc.rot1 = Vec3::repeat(st.ks * r * r + st.kb + st.kt);
             }
             *row = acc;
         }
@@ -364,7 +434,6 @@ pub(crate) fn forces_ball_mesh<L: ContactKernel, const ENERGY: bool>(
     pairs: &mut MeshContactArray<L>,
     balls: &BallStore,
     meshes: &[MeshBody],
-    skin: f64,
     dt: f64,
     out: &mut [ContactOut],
     work: &mut [[f64; 2]],
@@ -376,8 +445,8 @@ pub(crate) fn forces_ball_mesh<L: ContactKernel, const ENERGY: bool>(
     if n == 0 || nm == 0 {
         return KernelReport::default();
     }
-    let (keys, fresh, cand_start, cands) =
-        (&pairs.keys, &pairs.fresh, &pairs.cand_start, &pairs.cands);
+    let (keys, fresh) = (&pairs.keys, &pairs.fresh);
+    let (cands, edges, verts, local) = (&pairs.cands, &pairs.edges, &pairs.verts, &pairs.local);
     let mut partial = vec![MeshAcc::default(); n.div_ceil(MESH_CHUNK) * nm];
     let body = |c0: usize,
                 sl: &mut [Vec<MeshSlot<L::State>>],
@@ -393,9 +462,19 @@ pub(crate) fn forces_ball_mesh<L: ContactKernel, const ENERGY: bool>(
             let mb = &meshes[m];
             let r = balls.radius[i];
             let x = balls.pos[i];
-            let cand = &cands[cand_start[pk] as usize..cand_start[pk + 1] as usize];
-            mb.wall
-                .contacts_among(arr(&x), r, skin, cand, &mut s.query, &mut s.found);
+            mb.wall.contacts_among(
+                arr(&x),
+                r,
+                0.0,
+                cands.get(pk),
+                Features {
+                    edges: edges.get(pk),
+                    verts: verts.get(pk),
+                    local: &local[cands.start[pk] as usize..cands.start[pk + 1] as usize],
+                },
+                &mut s.query,
+                &mut s.found,
+            );
             mb.wall.carry_with(
                 slots.len(),
                 |q| (slots[q].feature, slots[q].point),
@@ -548,13 +627,13 @@ macro_rules! __mesh_arrays {
                 }
             }
             /// Replaces the pairs of `c` by these (sorted by key per model).
-            pub(crate) fn replace(self, c: &mut MeshContacts) {
+            pub(crate) fn replace(self, c: &mut MeshContacts, meshes: &[MeshBody]) {
                 $(
                     $(#[$cfg])*
                     {
                         let mut v = self.$bm;
                         v.sort_by_key(|x| x.0);
-                        c.$bm.rebuild_from(v);
+                        c.$bm.rebuild_from(v, meshes);
                     }
                 )*
             }

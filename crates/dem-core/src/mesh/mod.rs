@@ -94,9 +94,12 @@
 //! `mesh_load`, `mesh_vertices`). `scenarios/plate_load.toml` is a plate-load test with a mesh
 //! plate read from an OBJ file.
 //!
-//! Still to do (issue 11): a servo on a mesh's normal force, the contact table and measurements
-//! (mesh contacts are not listed there yet), the 10⁵-triangle bench, and the per-chunk scratch
-//! of the force pass (allocated each cycle per chunk of pairs).
+//! Still to do (issue 11): a servo on a mesh's normal force; the contact table and measurements
+//! (mesh contacts are not listed there yet); speed — `peer_runner --mesh-walls 91` (20k balls,
+//! 99,372 triangles) costs 1.54× the plane walls' instructions per cycle but 2.3-2.7× their wall
+//! time (benches/README.md: memory traffic of the per-pair scan; the candidates' geometry packed
+//! per pair is the next step); the per-chunk scratch of the force pass (allocated each cycle per
+//! chunk of pairs).
 
 //! # Dependency
 //! `parry3d-f64` 0.31.1 (`default-features = false`, features `required-features`, `std`, `alloc`): the
@@ -104,6 +107,7 @@
 //! and feature tests are done here, so that the feature predicates are the shared numbers described
 //! above.
 
+mod carry;
 mod contacts;
 mod io;
 #[cfg(test)]
@@ -112,8 +116,8 @@ mod spec;
 #[cfg(test)]
 mod tests;
 
+pub(crate) use contacts::{Lists, NewMeshPairs, forces_ball_mesh};
 pub use contacts::{MeshAcc, MeshBody, MeshContactArray, MeshContacts, MeshSlot};
-pub(crate) use contacts::{NewMeshPairs, forces_ball_mesh};
 pub use io::{SourceLocation, TriangleSoup, WeldTolerance, parse_obj, parse_stl, read_soup, weld};
 pub use spec::{MeshMotion, MeshWallSpec};
 
@@ -155,6 +159,19 @@ pub struct MeshContact {
     pub feature: MeshFeature,
 }
 
+/// The edges and vertices of a set of candidate triangles ([`MeshWall::candidate_features`]):
+/// both lists ascending without repeats, and for each candidate the places of its three edges
+/// and three vertices in them.
+#[derive(Debug, Clone, Copy)]
+pub struct Features<'a> {
+    /// Edge ids.
+    pub edges: &'a [u32],
+    /// Vertex ids.
+    pub verts: &'a [u32],
+    /// Per candidate triangle: places of its edges (0-2) and vertices (3-5) in the lists.
+    pub local: &'a [[u32; 6]],
+}
+
 /// Reusable buffers of a query (avoid allocations in the hot loop).
 #[derive(Debug, Default, Clone)]
 pub struct MeshScratch {
@@ -162,6 +179,10 @@ pub struct MeshScratch {
     edges: Vec<u32>,
     verts: Vec<u32>,
     found: Vec<Local>,
+    /// Marks of the given features that a triangle in reach holds (see `minima_into`).
+    marks: Vec<bool>,
+    /// The triangles in reach.
+    near: Vec<u32>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -200,6 +221,10 @@ pub struct MeshWall {
     pose: Isometry3<f64>,
     /// cos of the smooth-crease angle (see [`MeshWall::set_smooth_angle`]); above 1: off.
     smooth_cos: f64,
+    /// Bounding sphere of each triangle (centre of its vertices, radius to the farthest one,
+    /// padded by 1e-12 relative): a triangle farther than the range from a ball by it is skipped
+    /// with its edges and vertices.
+    bound: Vec<(Vec3, f64)>,
 }
 
 /// The default smooth-crease angle (degrees): face contacts on two triangles that share a vertex
@@ -490,6 +515,15 @@ impl MeshWall {
                 vert_owner[v as usize] = vert_owner[v as usize].min(t as u32);
             }
         }
+        let bound = tris
+            .iter()
+            .map(|t| {
+                let p = t.map(|i| x[i as usize]);
+                let c = (p[0] + p[1] + p[2]) / 3.0;
+                let r = p.iter().map(|q| (q - c).norm()).fold(0.0, f64::max);
+                (c, r * (1.0 + 1e-12))
+            })
+            .collect();
         let pverts: Vec<PVec> = verts.iter().map(|p| PVec::new(p[0], p[1], p[2])).collect();
         let trimesh = TriMesh::new(pverts, tris.clone())
             .map_err(|e| ctx.whole(format!("parry could not build the triangle mesh: {e:?}")))?;
@@ -508,7 +542,44 @@ impl MeshWall {
             origins,
             pose: Isometry3::identity(),
             smooth_cos: DEFAULT_SMOOTH_ANGLE_DEG.to_radians().cos(),
+            bound,
         })
+    }
+
+    /// A flat rectangle `origin + s u + t v` (s, t ∈ [0, 1]) tessellated into `nu × nv` quads of
+    /// two triangles each (2 nu nv triangles, the quads split along their `(0, 0)–(1, 1)`
+    /// diagonals), named `name` in errors: a test surface and a mesh plane of any resolution.
+    pub fn grid_rectangle(
+        name: &str,
+        origin: [f64; 3],
+        u: [f64; 3],
+        v: [f64; 3],
+        nu: u32,
+        nv: u32,
+    ) -> Result<Self> {
+        if nu == 0 || nv == 0 {
+            return Err(Error::invalid(
+                format!("{name}.quads"),
+                format!("{nu} × {nv}"),
+                "must be at least 1 × 1",
+            ));
+        }
+        let mut x = Vec::with_capacity(((nu + 1) * (nv + 1)) as usize);
+        for j in 0..=nv {
+            for i in 0..=nu {
+                let (s, t) = (i as f64 / nu as f64, j as f64 / nv as f64);
+                x.push([0, 1, 2].map(|k| origin[k] + s * u[k] + t * v[k]));
+            }
+        }
+        let id = |i: u32, j: u32| j * (nu + 1) + i;
+        let mut tris = Vec::with_capacity((2 * nu * nv) as usize);
+        for j in 0..nv {
+            for i in 0..nu {
+                tris.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                tris.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        Self::from_arrays(name, &x, &tris, WeldTolerance::Absolute(0.0))
     }
 
     /// Rebuilds a wall from its welded local vertices and triangles (as
@@ -690,7 +761,7 @@ impl MeshWall {
         }
         let c = self.to_local(center);
         self.bvh_triangles(&c, range, &mut scratch.tris);
-        self.minima_into(c, radius, range, scratch, out);
+        self.minima_into(c, radius, range, scratch, None, out);
     }
 
     /// The world point `p` in the mesh's local frame.
@@ -730,15 +801,17 @@ impl MeshWall {
     }
 
     /// [`contacts_into`](Self::contacts_into) over the given triangles only (ascending, no
-    /// repeats; e.g. from [`candidates_into`](Self::candidates_into)): the same contacts as the
-    /// full query whenever `candidates` holds every triangle within `radius + skin` of the
-    /// centre.
+    /// repeats; e.g. from [`candidates_into`](Self::candidates_into)) and their edges and
+    /// vertices (`features`, from [`candidate_features`](Self::candidate_features)): the same
+    /// contacts as the full query whenever `candidates` holds every triangle within
+    /// `radius + skin` of the centre.
     pub fn contacts_among(
         &self,
         center: [f64; 3],
         radius: f64,
         skin: f64,
         candidates: &[u32],
+        features: Features,
         scratch: &mut MeshScratch,
         out: &mut Vec<MeshContact>,
     ) {
@@ -750,17 +823,66 @@ impl MeshWall {
         let c = self.to_local(center);
         scratch.tris.clear();
         scratch.tris.extend_from_slice(candidates);
-        self.minima_into(c, radius, range, scratch, out);
+        self.minima_into(c, radius, range, scratch, Some(features), out);
+    }
+
+    /// The edges and the vertices of `triangles`, each ascending without repeats (appended to
+    /// `edges` and `verts`), and for each triangle the places of its three edges and three
+    /// vertices in those two lists (appended to `local`).
+    pub fn candidate_features(
+        &self,
+        triangles: &[u32],
+        edges: &mut Vec<u32>,
+        verts: &mut Vec<u32>,
+        local: &mut Vec<[u32; 6]>,
+    ) {
+        let (e0, v0) = (edges.len(), verts.len());
+        for &t in triangles {
+            edges.extend_from_slice(&self.tri_edges[t as usize]);
+            verts.extend_from_slice(&self.tris[t as usize]);
+        }
+        for (v, from) in [(&mut *edges, e0), (&mut *verts, v0)] {
+            v[from..].sort_unstable();
+            let mut w = from;
+            for r in from..v.len() {
+                if r == from || v[r] != v[w - 1] {
+                    v[w] = v[r];
+                    w += 1;
+                }
+            }
+            v.truncate(w);
+        }
+        let (fe, fv) = (&edges[e0..], &verts[v0..]);
+        let place = |list: &[u32], x: u32| list.binary_search(&x).unwrap_or(0) as u32;
+        local.extend(triangles.iter().map(|&t| {
+            let (te, tv) = (self.tri_edges[t as usize], self.tris[t as usize]);
+            [
+                place(fe, te[0]),
+                place(fe, te[1]),
+                place(fe, te[2]),
+                place(fv, tv[0]),
+                place(fv, tv[1]),
+                place(fv, tv[2]),
+            ]
+        }));
     }
 
     /// The local minima of the distance within `range` of the local point `c` over the
     /// triangles in `scratch.tris` (see the module docs), into `out` in the world frame.
+    ///
+    /// Triangles out of reach (their bounding sphere or their plane beyond the range) are
+    /// skipped with their edges and vertices: every point of them is farther than the range.
+    /// `features`: the edges and vertices of every triangle of `s.tris` (ascending, no repeats;
+    /// [`MeshWall::candidate_features`]), of which those of the triangles in reach are tested;
+    /// `None` collects and sorts those of the triangles in reach here. Both test the same
+    /// features.
     fn minima_into(
         &self,
         c: Vec3,
         radius: f64,
         range: f64,
         s: &mut MeshScratch,
+        features: Option<Features>,
         out: &mut Vec<MeshContact>,
     ) {
         if s.tris.is_empty() {
@@ -769,16 +891,47 @@ impl MeshWall {
         s.found.clear();
         s.edges.clear();
         s.verts.clear();
-        for &t in &s.tris {
+        let collect = features.is_none();
+        // With given features: mark those of the triangles in reach (the others are farther
+        // than the range), found by binary search in the sorted lists.
+        let (ne, nv) = features.map_or((0, 0), |f| (f.edges.len(), f.verts.len()));
+        s.marks.clear();
+        s.marks.resize(ne + nv, false);
+        s.near.clear();
+        for (j, &t) in s.tris.iter().enumerate() {
             let tu = t as usize;
+            let (bc, br) = self.bound[tu];
+            let reach = range + br;
+            let cb2 = (c - bc).norm_squared();
+            if cb2 > reach * reach {
+                // The triangle's bounding sphere is out of range, so is every point of it.
+                continue;
+            }
             let n = self.normal[tu];
             let h = dot3(&(c - self.x[self.tris[tu][0] as usize]), &n);
             if h.abs() > range {
                 // The plane is out of range, so is every point of the triangle.
                 continue;
             }
-            s.edges.extend_from_slice(&self.tri_edges[tu]);
-            s.verts.extend_from_slice(&self.tris[tu]);
+            // In the plane: the centre's projection is `dq` from the sphere's centre (which lies
+            // in the plane), so every point of the triangle is at least `dq − br` from it and
+            // at least √(h² + (dq − br)²) from the centre (padded for rounding).
+            let dq = (cb2 - h * h).max(0.0).sqrt();
+            if dq > br && h * h + (dq - br) * (dq - br) > range * range * (1.0 + 1e-9) + 1e-12 * cb2
+            {
+                continue;
+            }
+            s.near.push(t);
+            if collect {
+                s.edges.extend_from_slice(&self.tri_edges[tu]);
+                s.verts.extend_from_slice(&self.tris[tu]);
+            } else if let Some(f) = features {
+                let l = f.local[j];
+                for k in 0..3 {
+                    s.marks[l[k] as usize] = true;
+                    s.marks[ne + l[3 + k] as usize] = true;
+                }
+            }
             if (0..3).all(|k| self.sigma(tu, k, &c) > 0.0) {
                 s.found.push(Local {
                     p: c - n * h,
@@ -789,12 +942,28 @@ impl MeshWall {
                 });
             }
         }
-        s.edges.sort_unstable();
-        s.edges.dedup();
-        for &e in &s.edges {
+        if collect {
+            s.edges.sort_unstable();
+            s.edges.dedup();
+            s.verts.sort_unstable();
+            s.verts.dedup();
+        }
+        let (edges, verts) = features.map_or((&s.edges[..], &s.verts[..]), |f| (f.edges, f.verts));
+        for (i, &e) in edges.iter().enumerate() {
+            if !collect && !s.marks[i] {
+                continue;
+            }
             let eu = e as usize;
             let a0 = self.alpha(eu, 0, &c);
             if !(a0 > 0.0 && self.alpha(eu, 1, &c) > 0.0) {
+                continue;
+            }
+            let [a, b] = self.edges[eu];
+            let (xa, xb) = (self.x[a as usize], self.x[b as usize]);
+            let de = xb - xa;
+            let p = xa + de * (a0 / dot3(&de, &de));
+            // The range test first (push_point repeats it): cheaper than the faces' predicates.
+            if (c - p).norm() > range {
                 continue;
             }
             let local_min = self.edge_tris[eu]
@@ -804,17 +973,18 @@ impl MeshWall {
             if !local_min {
                 continue;
             }
-            let [a, b] = self.edges[eu];
-            let (xa, xb) = (self.x[a as usize], self.x[b as usize]);
-            let de = xb - xa;
-            let p = xa + de * (a0 / dot3(&de, &de));
             let owner = self.edge_tris[eu][0].0;
             self.push_point(&mut s.found, c, p, range, owner, MeshFeature::Edge(e));
         }
-        s.verts.sort_unstable();
-        s.verts.dedup();
-        for &v in &s.verts {
+        for (i, &v) in verts.iter().enumerate() {
+            if !collect && !s.marks[ne + i] {
+                continue;
+            }
             let vu = v as usize;
+            // The range test first (push_point repeats it), then the edges' predicates.
+            if (c - self.x[vu]).norm() > range {
+                continue;
+            }
             let (lo, hi) = (self.vert_edge_start[vu], self.vert_edge_start[vu + 1]);
             let local_min = self.vert_edge[lo as usize..hi as usize].iter().all(|&e| {
                 let end = if self.edges[e as usize][0] == v { 0 } else { 1 };
@@ -832,10 +1002,15 @@ impl MeshWall {
                 );
             }
         }
+        if s.near.is_empty() {
+            // No triangle in reach: nothing within the range.
+            return;
+        }
         if s.found.is_empty() {
-            // Safety net: rounding left the global minimum unclaimed.
+            // Safety net: rounding left the global minimum unclaimed (only triangles in reach
+            // can hold a point within the range).
             let mut best: Option<Local> = None;
-            for &t in &s.tris {
+            for &t in &s.near {
                 let (p, f) = self.closest_on_triangle(t as usize, &c);
                 let d = (c - p).norm();
                 if d <= range && best.is_none_or(|b| d < b.d) {
@@ -953,79 +1128,5 @@ impl MeshWall {
             }
         }
         (best.0, best.1)
-    }
-
-    /// Maps this step's contacts of one ball (`current`) to last step's (`previous`), so that the
-    /// contact history follows a contact across features of one patch: for each current contact,
-    /// in order, the index of the previous contact whose history it takes over, or `None` (a new
-    /// contact). Preference: the same feature; else a feature sharing a vertex with it; else the
-    /// nearest previous point within `reach` (m). Among equals, the nearest point, then the lower
-    /// index. Each previous contact is taken at most once.
-    pub fn carry_history(
-        &self,
-        previous: &[MeshContact],
-        current: &[MeshContact],
-        reach: f64,
-    ) -> Vec<Option<usize>> {
-        let mut out = Vec::new();
-        self.carry_with(
-            previous.len(),
-            |i| (previous[i].feature, previous[i].point),
-            current,
-            reach,
-            &mut Vec::new(),
-            &mut out,
-        );
-        out
-    }
-
-    /// [`carry_history`](Self::carry_history) with the previous contacts given by their count
-    /// and a function returning each one's (feature, point), into `out` (cleared first), with
-    /// `taken` as scratch: no allocation once the buffers have grown.
-    pub(crate) fn carry_with(
-        &self,
-        n_previous: usize,
-        previous: impl Fn(usize) -> (MeshFeature, [f64; 3]),
-        current: &[MeshContact],
-        reach: f64,
-        taken: &mut Vec<bool>,
-        out: &mut Vec<Option<usize>>,
-    ) {
-        out.clear();
-        taken.clear();
-        taken.resize(n_previous, false);
-        let dist = |a: &[f64; 3], b: &[f64; 3]| {
-            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-        };
-        for c in current {
-            let (cv, cn) = self.feature_vertices(c.feature);
-            let mut best: Option<(u8, f64, usize)> = None;
-            for (i, seen) in taken.iter().enumerate() {
-                if *seen {
-                    continue;
-                }
-                let (pf, pp) = previous(i);
-                let d = dist(&c.point, &pp);
-                let rank = if pf == c.feature {
-                    0
-                } else {
-                    let (pv, pn) = self.feature_vertices(pf);
-                    if cv[..cn].iter().any(|v| pv[..pn].contains(v)) {
-                        1
-                    } else if d <= reach {
-                        2
-                    } else {
-                        continue;
-                    }
-                };
-                if best.is_none_or(|b| (rank, d) < (b.0, b.1)) {
-                    best = Some((rank, d, i));
-                }
-            }
-            out.push(best.map(|b| {
-                taken[b.2] = true;
-                b.2
-            }));
-        }
     }
 }

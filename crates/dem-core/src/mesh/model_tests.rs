@@ -1,30 +1,14 @@
 //! Mesh walls in a model: against analytic walls, across edges and vertices, in motion.
 
-use super::{MeshWall, WeldTolerance};
+use super::MeshWall;
 use crate::contact_model::{HillProps, LinearProps, ModelProps};
 use crate::generate::RandomCloud;
 use crate::math::v3;
 use crate::{BallSpec, Fixity, Model, SimParams};
 
-/// A flat square of `n × n` quads (2 triangles each) in the plane through `origin` spanned by
-/// `u` and `v` (the square is `origin + s u + t v`, s, t ∈ [0, 1]).
+/// A flat square of `n × n` quads in the plane through `origin` spanned by `u` and `v`.
 fn square(origin: [f64; 3], u: [f64; 3], v: [f64; 3], n: u32) -> MeshWall {
-    let mut x = Vec::new();
-    for j in 0..=n {
-        for i in 0..=n {
-            let (s, t) = (i as f64 / n as f64, j as f64 / n as f64);
-            x.push([0, 1, 2].map(|k| origin[k] + s * u[k] + t * v[k]));
-        }
-    }
-    let id = |i: u32, j: u32| j * (n + 1) + i;
-    let mut tris = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            tris.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            tris.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    MeshWall::from_arrays("square", &x, &tris, WeldTolerance::Absolute(0.0)).unwrap()
+    MeshWall::grid_rectangle("square", origin, u, v, n, n).unwrap()
 }
 
 const SIDE: f64 = 0.06;
@@ -100,8 +84,8 @@ fn bits(m: &Model) -> Vec<u64> {
 /// (to 1e-12: it is summed in other chunks).
 ///
 /// The step is fixed: with the automatic step the two differ in the last bits, because open
-/// contacts enter the estimate (hill gives them the stiffness at δ = 2e-4 R) and a plane wall
-/// keeps the open contacts of its last rebuild while a mesh counts those within the skin now.
+/// contacts enter the estimate (hill gives them the stiffness at δ = 2e-4 R): a plane wall's
+/// along its normal, a mesh pair without a touching contact on every axis.
 #[test]
 fn a_box_of_mesh_squares_gives_the_plane_walls_bits() {
     let mut planes = packing(false);
@@ -402,4 +386,34 @@ fn scenario_mesh_walls_are_built_and_bad_ones_named() {
             .to_string();
         assert!(e.contains(want), "{text}\n→ {e}");
     }
+}
+
+/// A ball just above a mesh plate (within the skin, not touching) already limits the automatic
+/// step, as an open plane-wall contact does: its pair counts its fresh stiffness.
+#[test]
+fn a_ball_near_a_mesh_limits_the_time_step_before_it_touches() {
+    let mut m = Model::new(SimParams {
+        gravity: [0.0; 3],
+        skin: Some(2e-3),
+        ..Default::default()
+    })
+    .unwrap();
+    let plate = square([-0.5, -0.5, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 2);
+    m.add_mesh_wall("plate", "plate", plate).unwrap();
+    m.add_ball(&BallSpec::new([0.0, 0.0, 0.0105], 0.01, 2650.0))
+        .unwrap();
+    let lin = LinearProps::new(1e8, 1.0);
+    m.set_contact_model("*", "plate", ModelProps::Linear(lin))
+        .unwrap();
+    m.cycle(1).unwrap();
+    assert_eq!(m.mesh_load(0).contacts, 0, "not touching");
+    let (limit, who) = m.stable_time_step();
+    // k_n = k_s = A E*/L = π r² E* / r against a wall (κ* = 1); the limit is the rotational
+    // one, √(I / (k_s r²)) = √(0.4 m / k_s) (a plane wall's open contact gives the same about
+    // its two in-plane axes).
+    let r: f64 = 0.01;
+    let kn = std::f64::consts::PI * r * 1e8;
+    let want = (0.4 * m.balls().mass[0] / kn).sqrt();
+    assert!((limit - want).abs() < 1e-12 * want, "{limit} vs {want}");
+    assert_eq!(who, m.ball_ids()[0]);
 }

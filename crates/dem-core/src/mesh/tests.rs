@@ -478,6 +478,17 @@ proptest! {
         let cw = m.pose() * Point3::new(cx, cy, cz);
         let c = [cw.x, cw.y, cw.z];
         let got = m.contacts(c, r, skin);
+        // The per-cycle query, over a rebuild's candidates (found with a larger range) and their
+        // edges and vertices, gives the same contacts.
+        let mut cands = Vec::new();
+        m.candidates_into(c, r + 2.0 * skin + 0.01, &mut cands);
+        let (mut edges, mut verts, mut local) = (Vec::new(), Vec::new(), Vec::new());
+        m.candidate_features(&cands, &mut edges, &mut verts, &mut local);
+        let f = Features { edges: &edges, verts: &verts, local: &local };
+        let mut among = Vec::new();
+        let mut scratch = MeshScratch::default();
+        m.contacts_among(c, r, skin, &cands, f, &mut scratch, &mut among);
+        prop_assert_eq!(&among, &got);
         let (dmin, per) = brute(&m, c);
         if dmin > r + skin {
             prop_assert!(got.is_empty());

@@ -458,7 +458,6 @@ impl Model {
         });
         self.wall_loads = loads;
         // The ball–mesh pairs: one output slot each, after every contact array's.
-        let skin = self.detect.skin;
         let meshes = &self.meshes;
         let mut mloads = std::mem::take(&mut self.mesh_loads);
         mloads.clear();
@@ -478,7 +477,6 @@ impl Model {
                 a,
                 balls,
                 meshes,
-                skin,
                 dt,
                 o,
                 w,

@@ -112,7 +112,7 @@ impl Model {
             resort(a, bb);
         });
         crate::for_each_mesh_array!(self.mesh_contacts, |a, L| {
-            a.renumber_balls(&inv);
+            a.renumber_balls(&inv, &self.meshes);
         });
         self.rebuild_id_index();
     }

@@ -109,7 +109,7 @@ impl Model {
     }
 
     /// Detection for the meshes (part of a rebuild, after any reorder): every routed ball keeps
-    /// the triangles within `radius + 2 · skin` (see [`crate::mesh`]'s contacts module); pairs
+    /// the triangles within `radius + skin` (see [`crate::mesh`]'s contacts module); pairs
     /// that existed keep their contacts.
     pub(super) fn detect_mesh_pairs(&mut self, skin: f64) {
         if self.meshes.is_empty() {
@@ -133,7 +133,7 @@ impl Model {
                         if r == NO_ROUTE {
                             continue;
                         }
-                        let range = balls.radius[i] + 2.0 * skin;
+                        let range = balls.radius[i] + skin;
                         m.wall
                             .candidates_into(crate::math::arr(&balls.pos[i]), range, &mut cands);
                         if !cands.is_empty() {
@@ -157,7 +157,7 @@ impl Model {
             };
             new.push(&self.table.rows[r as usize].props, (i, k), r, &pair, cands);
         }
-        new.replace(&mut self.mesh_contacts);
+        new.replace(&mut self.mesh_contacts, &self.meshes);
     }
 }
 

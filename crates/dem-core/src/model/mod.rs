@@ -391,7 +391,7 @@ impl Model {
             }
         });
         crate::for_each_mesh_array!(self.mesh_contacts, |a, L| {
-            a.renumber_balls(&map);
+            a.renumber_balls(&map, &self.meshes);
         });
         self.rebuild_id_index();
         self.after_contacts_changed();
