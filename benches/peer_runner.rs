@@ -406,22 +406,14 @@ fn build(atoms: &[Atom], length: f64, a: &Args) -> Result<Model, String> {
                 .map_err(|e| e.to_string())?;
         }
         Some(n) => {
-            // Six squares in the cube's face planes, 5 % wider than a face on each side (no
-            // ball reaches a rim); the same contacts as the plane walls (dem-core's
+            // Squares in the cube's face planes, 5 % wider than a face on each side (no ball
+            // reaches a rim); the same contacts as the plane walls (dem-core's
             // `a_box_of_mesh_squares_gives_the_plane_walls_bits`).
-            let (lo, w) = (-0.05 * length, 1.1 * length);
-            let faces = [
-                ("x_lo", [0.0, lo, lo], [0.0, w, 0.0], [0.0, 0.0, w]),
-                ("x_hi", [length, lo, lo], [0.0, w, 0.0], [0.0, 0.0, w]),
-                ("y_lo", [lo, 0.0, lo], [w, 0.0, 0.0], [0.0, 0.0, w]),
-                ("y_hi", [lo, length, lo], [w, 0.0, 0.0], [0.0, 0.0, w]),
-                ("z_lo", [lo, lo, 0.0], [w, 0.0, 0.0], [0.0, w, 0.0]),
-                ("z_hi", [lo, lo, length], [w, 0.0, 0.0], [0.0, w, 0.0]),
-            ];
-            for (name, o, u, v) in faces {
-                let sq = dem_core::mesh::MeshWall::grid_rectangle(name, o, u, v, n, n)
+            let faces =
+                dem_core::mesh::MeshWall::cuboid_faces([0.0; 3], [length; 3], 0.05 * length, n)
                     .map_err(|e| e.to_string())?;
-                m.add_mesh_wall(name, "wall", sq)
+            for (name, w) in faces {
+                m.add_mesh_wall(name, "wall", w)
                     .map_err(|e| e.to_string())?;
             }
         }

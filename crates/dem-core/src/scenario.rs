@@ -424,12 +424,7 @@ impl Scenario {
             }
             for (j, w) in st.mesh_motions.iter().enumerate() {
                 m.mesh_index(&w.mesh)?;
-                let at = format!("{at}.mesh_motions[{j}]");
-                crate::error::check_finite3(&format!("{at}.velocity"), w.velocity)?;
-                crate::error::check_finite3(&format!("{at}.angular_velocity"), w.angular_velocity)?;
-                if let Some(q) = w.about {
-                    crate::error::check_finite3(&format!("{at}.about"), q)?;
-                }
+                w.validate(&format!("{at}.mesh_motions[{j}]"))?;
             }
             for f in &st.fix {
                 m.group_ids(&f.group)?;

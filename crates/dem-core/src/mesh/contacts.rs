@@ -34,7 +34,7 @@ use super::{Features, MeshContact, MeshFeature, MeshScratch, MeshWall};
 use crate::body::BallStore;
 use crate::contact::{ContactKernel, ContactOut, KernelReport, StiffRow, stiff_row, write_out};
 use crate::contact_model::{ContactLaw, Kinematics};
-use crate::error::{Error, Result, check_finite3};
+use crate::error::{Error, Result};
 use crate::math::{Vec3, arr, v3};
 use rayon::prelude::*;
 
@@ -107,9 +107,7 @@ impl MeshBody {
         angular_velocity: [f64; 3],
         about: [f64; 3],
     ) -> Result<()> {
-        check_finite3("mesh_wall.velocity", velocity)?;
-        check_finite3("mesh_wall.angular_velocity", angular_velocity)?;
-        check_finite3("mesh_wall.about", about)?;
+        super::spec::check_motion("mesh_wall", velocity, angular_velocity, Some(about))?;
         self.velocity = velocity;
         self.angular_velocity = angular_velocity;
         if about != self.about {

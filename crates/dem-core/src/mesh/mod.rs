@@ -582,6 +582,36 @@ impl MeshWall {
         Self::from_arrays(name, &x, &tris, WeldTolerance::Absolute(0.0))
     }
 
+    /// The six faces of the cuboid `lo`..`hi` as mesh walls named as the plane walls of
+    /// [`crate::wall::cuboid_vessel`] (`x_lo, x_hi, y_lo, y_hi, z_lo, z_hi`): rectangles of
+    /// `n × n` quads ([`MeshWall::grid_rectangle`]) in the face planes, each reaching `margin`
+    /// beyond the cuboid on every side (so a ball inside never meets a rim).
+    pub fn cuboid_faces(
+        lo: [f64; 3],
+        hi: [f64; 3],
+        margin: f64,
+        n: u32,
+    ) -> Result<Vec<(&'static str, MeshWall)>> {
+        let names = [["x_lo", "x_hi"], ["y_lo", "y_hi"], ["z_lo", "z_hi"]];
+        let mut out = Vec::with_capacity(6);
+        for a in 0..3 {
+            // The face normal to axis `a` spans the next two axes.
+            let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+            let (mut u, mut v) = ([0.0; 3], [0.0; 3]);
+            u[b] = hi[b] - lo[b] + 2.0 * margin;
+            v[c] = hi[c] - lo[c] + 2.0 * margin;
+            for (side, at) in [lo[a], hi[a]].into_iter().enumerate() {
+                let mut o = [0.0; 3];
+                o[a] = at;
+                o[b] = lo[b] - margin;
+                o[c] = lo[c] - margin;
+                let name = names[a][side];
+                out.push((name, Self::grid_rectangle(name, o, u, v, n, n)?));
+            }
+        }
+        Ok(out)
+    }
+
     /// Rebuilds a wall from its welded local vertices and triangles (as
     /// [`MeshWall::local_vertex`] and [`MeshWall::triangles`] give them), a pose and the cosine of
     /// its smooth-crease angle, without welding, so vertex, edge and face ids are kept (for

@@ -26,19 +26,8 @@ fn packing(meshes: bool) -> Model {
     })
     .unwrap();
     if meshes {
-        let (a, b) = (-0.05, 0.35); // beyond the box: balls never reach a square's rim
-        let l = b - a;
-        type Face<'a> = (&'a str, [f64; 3], [f64; 3], [f64; 3]);
-        let faces: [Face; 6] = [
-            ("x_lo", [0.0, a, a], [0.0, l, 0.0], [0.0, 0.0, l]),
-            ("x_hi", [SIDE, a, a], [0.0, l, 0.0], [0.0, 0.0, l]),
-            ("y_lo", [a, 0.0, a], [l, 0.0, 0.0], [0.0, 0.0, l]),
-            ("y_hi", [a, SIDE, a], [l, 0.0, 0.0], [0.0, 0.0, l]),
-            ("z_lo", [a, a, 0.0], [l, 0.0, 0.0], [0.0, l, 0.0]),
-            ("z_hi", [a, a, HEIGHT], [l, 0.0, 0.0], [0.0, l, 0.0]),
-        ];
-        for (name, o, u, v) in faces {
-            m.add_mesh_wall(name, "wall", square(o, u, v, 4)).unwrap();
+        for (name, w) in MeshWall::cuboid_faces([0.0; 3], [SIDE, SIDE, HEIGHT], 0.05, 4).unwrap() {
+            m.add_mesh_wall(name, "wall", w).unwrap();
         }
     } else {
         m.add_cuboid_vessel([0.0; 3], [SIDE, SIDE, HEIGHT]).unwrap();

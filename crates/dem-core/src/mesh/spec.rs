@@ -151,15 +151,27 @@ impl MeshWallSpec {
     /// the mesh walls.
     pub fn add_to(&self, m: &mut Model, at: &str) -> Result<usize> {
         let w = self.build(at)?;
-        check_finite3(&format!("{at}.velocity"), self.velocity)?;
-        check_finite3(&format!("{at}.angular_velocity"), self.angular_velocity)?;
-        if let Some(q) = self.about {
-            check_finite3(&format!("{at}.about"), q)?;
-        }
+        check_motion(at, self.velocity, self.angular_velocity, self.about)?;
         let k = m.add_mesh_wall(&self.name, &self.group, w)?;
         m.set_mesh_motion(&self.name, self.velocity, self.angular_velocity, self.about)?;
         Ok(k)
     }
+}
+
+/// Checks a mesh wall's motion (every component finite), naming `at.velocity`,
+/// `at.angular_velocity` or `at.about`.
+pub(crate) fn check_motion(
+    at: &str,
+    velocity: [f64; 3],
+    angular_velocity: [f64; 3],
+    about: Option<[f64; 3]>,
+) -> Result<()> {
+    check_finite3(&format!("{at}.velocity"), velocity)?;
+    check_finite3(&format!("{at}.angular_velocity"), angular_velocity)?;
+    if let Some(q) = about {
+        check_finite3(&format!("{at}.about"), q)?;
+    }
+    Ok(())
 }
 
 /// A mesh wall's motion set at the start of a stage.
@@ -177,4 +189,11 @@ pub struct MeshMotion {
     /// Reference point (world, m); default: keep the current one.
     #[serde(default)]
     pub about: Option<[f64; 3]>,
+}
+
+impl MeshMotion {
+    /// Checks the motion (every component finite); `at` names it in errors.
+    pub fn validate(&self, at: &str) -> Result<()> {
+        check_motion(at, self.velocity, self.angular_velocity, self.about)
+    }
 }

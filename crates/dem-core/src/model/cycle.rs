@@ -408,7 +408,6 @@ impl Model {
         }
     }
 
-    #[allow(unused_assignments)] // the last array of `for_each_contact_array!` advances offsets nobody reads
     fn force_pass_impl<const E: bool>(&mut self, dt: f64) -> Result<()> {
         let ratio = self.params.max_overlap_ratio;
         let balls = &self.balls;
@@ -422,15 +421,7 @@ impl Model {
         loads.clear();
         loads.resize(walls.len(), WallAcc::default());
         for_each_contact_array!(self.contacts, |a, bb, L| {
-            let n = a.len();
-            let (o, rest) = std::mem::take(&mut out).split_at_mut(n);
-            out = rest;
-            let (w, wrest) = if E {
-                std::mem::take(&mut work).split_at_mut(n)
-            } else {
-                (&mut [][..], &mut [][..])
-            };
-            work = wrest;
+            let (o, w) = next_slots::<E>(&mut out, &mut work, a.len());
             let rep = if bb {
                 contact::forces_ball_ball::<L, E>(a, balls, dt, o, w, ratio)
             } else {
@@ -464,15 +455,7 @@ impl Model {
         mloads.resize(meshes.len(), MeshAcc::default());
         let mut mbad: Option<(u32, u32)> = None;
         crate::for_each_mesh_array!(self.mesh_contacts, |a, L| {
-            let n = a.len();
-            let (o, rest) = std::mem::take(&mut out).split_at_mut(n);
-            out = rest;
-            let (w, wrest) = if E {
-                std::mem::take(&mut work).split_at_mut(n)
-            } else {
-                (&mut [][..], &mut [][..])
-            };
-            work = wrest;
+            let (o, w) = next_slots::<E>(&mut out, &mut work, a.len());
             let rep = crate::mesh::forces_ball_mesh::<L, E>(
                 a,
                 balls,
@@ -616,6 +599,23 @@ struct IntegrateReport {
     bad: Option<usize>,
     damping_work: f64,
     body_work: f64,
+}
+
+/// The next `n` output slots (and, with energy tracking, work slots) of a force pass: split off
+/// the front of `out` and `work`, in the arrays' fixed order.
+fn next_slots<'a, const E: bool>(
+    out: &mut &'a mut [ContactOut],
+    work: &mut &'a mut [[f64; 2]],
+    n: usize,
+) -> (&'a mut [ContactOut], &'a mut [[f64; 2]]) {
+    let (o, rest) = std::mem::take(out).split_at_mut(n);
+    *out = rest;
+    if !E {
+        return (o, &mut []);
+    }
+    let (w, rest) = std::mem::take(work).split_at_mut(n);
+    *work = rest;
+    (o, w)
 }
 
 /// A sum over `0..n` with fixed chunking: the same result for any thread count.
