@@ -141,7 +141,14 @@ pub struct BallStore {
     pub fix: Vec<Fixity>,
     /// Group index (into the model's group names).
     pub group: Vec<u16>,
+    /// The clump a ball belongs to as a pebble (dense clump index), or [`NO_CLUMP`]. A pebble's
+    /// `mass` and `inertia` are its clump's mass and smallest principal moment (what the contact
+    /// laws' damping and the stiffness estimates see, as in PFC); it is moved by its clump.
+    pub clump: Vec<u32>,
 }
+
+/// The `clump` of a ball that is not a pebble.
+pub const NO_CLUMP: u32 = u32::MAX;
 
 impl BallStore {
     /// Number of balls.
@@ -173,6 +180,13 @@ impl BallStore {
         self.inertial_inertia.push(i);
         self.fix.push(Fixity::FREE);
         self.group.push(group);
+        self.clump.push(NO_CLUMP);
+    }
+
+    /// Is ball `i` a pebble of some clump?
+    #[inline(always)]
+    pub fn is_pebble(&self, i: usize) -> bool {
+        self.clump[i] != NO_CLUMP
     }
 
     /// Recomputes mass and inertia of ball `i` from its radius and density.
@@ -207,5 +221,6 @@ impl BallStore {
         p(&mut self.inertial_inertia, perm);
         p(&mut self.fix, perm);
         p(&mut self.group, perm);
+        p(&mut self.clump, perm);
     }
 }

@@ -54,7 +54,7 @@ pub use contact_model::{Assignment, AssignmentTable, ModelProps};
 pub use error::{Error, Instability, Result};
 pub use history::{History, HistoryItem};
 pub use measure::{ContactView, Energies, EnergyReport, Measurement};
-pub use model::{Model, Progress, Stage, StageTimes};
+pub use model::{ClumpSpec, Model, Progress, Stage, StageTimes};
 pub use params::{SimParams, TimeStep};
 pub use servo::Servo;
 pub use wall::{AreaRule, Wall, WallShape};

@@ -1,4 +1,5 @@
 //! VTK XML PolyData (`.vtp`) snapshots for ParaView: balls as points (with radius, id, group,
+//! the clump id of pebbles when the model has clumps,
 //! velocity, spin, force) and contacts as lines between ball centres (with force data).
 
 use crate::contact_model::ContactLaw;
@@ -41,6 +42,19 @@ impl Model {
         data_array(&mut s, "radius", 1, b.radius.iter().copied());
         data_array(&mut s, "id", 1, b.id.iter().map(|&i| i as f64));
         data_array(&mut s, "group", 1, b.group.iter().map(|&g| g as f64));
+        if self.clump_count() > 0 {
+            // The clump id of each pebble, 0 for a ball that is not one.
+            let ids = self.clump_ids();
+            data_array(
+                &mut s,
+                "clump",
+                1,
+                b.clump.iter().map(|&c| match c {
+                    crate::body::NO_CLUMP => 0.0,
+                    c => ids[c as usize] as f64,
+                }),
+            );
+        }
         data_array(
             &mut s,
             "velocity",

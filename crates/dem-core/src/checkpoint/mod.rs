@@ -12,7 +12,8 @@
 //! - `contacts/<model>_<ball_ball|ball_wall>/` with `keys` (m×2), `entry`, `state` (m×k, the
 //!   column names in its attribute `fields`) and `output` (m×9: force on end 2, moments on ends 1
 //!   and 2);
-//! - `history` (rows × columns, labels in its attribute `labels`), `rng_state`, `wall_loads`.
+//! - `history` (rows × columns, labels in its attribute `labels`), `rng_state`, `wall_loads`;
+//! - `mesh_walls/` and `clumps/` when the model has them (see `mesh.rs`, `clump.rs`).
 //!
 //! Writes go to a temporary file that is renamed into place, so a failed write never damages an
 //! earlier checkpoint.
@@ -27,6 +28,7 @@ use crate::math::Vec3;
 use crate::model::Model;
 use hdf5::types::VarLenUnicode;
 
+mod clump;
 mod mesh;
 use std::path::Path;
 
@@ -228,6 +230,7 @@ impl Model {
             return Err(e);
         }
         mesh::write(self, g, &self.out[off..])?;
+        clump::write(self, g)?;
         let nw = self.walls.len();
         let mut wl = ndarray::Array2::<f64>::zeros((nw, 7));
         for w in 0..nw {
@@ -434,6 +437,7 @@ impl Model {
         m.history.rows = hist.rows().into_iter().map(|r| r.to_vec()).collect();
 
         outs.extend(mesh::read(&mut m, g, path)?);
+        clump::read(&mut m, g, path)?;
         m.rebuild_id_index();
         m.after_contacts_changed();
         m.out = outs;

@@ -36,7 +36,7 @@ pub fn sum_loads(centre: &Vec3, loads: &[PointLoad]) -> (Vec3, Vec3) {
 }
 
 /// What one [`ClumpBody::step`] reports.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepReport {
     /// Corrector iterations of the implicit midpoint (0 when a rotation component is fixed).
     pub iterations: u32,
@@ -44,6 +44,9 @@ pub struct StepReport {
     pub converged: bool,
     /// False when the new state is not finite.
     pub finite: bool,
+    /// Work of the local-damping force and moment over the step (J, ≤ 0), as the balls count
+    /// it: −(F_d·(v₀ + v₁) + M_d·(ω₀ + ω₁)) h/2 over the free components.
+    pub damping_work: f64,
 }
 
 /// The state of one clump: a rigid body carrying its template's pebbles.
@@ -303,6 +306,57 @@ impl ClumpBody {
             .collect()
     }
 
+    /// Centre of pebble `k` in global axes (m): the same bits as [`ClumpBody::pebble_positions`].
+    #[inline]
+    pub(crate) fn pebble_position(&self, k: usize) -> Vec3 {
+        self.position + self.orientation.transform_vector(&self.offsets[k])
+    }
+
+    /// Pebble centres relative to the centre of mass, principal frame (m).
+    pub(crate) fn offsets(&self) -> &[Vec3] {
+        &self.offsets
+    }
+
+    /// Number of pebbles.
+    pub fn pebble_count(&self) -> usize {
+        self.offsets.len()
+    }
+
+    /// Stops the clump: velocity, spin and angular momentum zero (PFC's `calm`).
+    pub(crate) fn calm(&mut self) {
+        self.velocity = Vec3::zeros();
+        self.spin = Vec3::zeros();
+        self.angular_momentum = Vec3::zeros();
+    }
+
+    /// A clump from every field, as a checkpoint stores them (no check: the caller validates).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn from_parts(
+        position: Vec3,
+        velocity: Vec3,
+        orientation: UnitQuaternion<f64>,
+        spin: Vec3,
+        angular_momentum: Vec3,
+        mass: f64,
+        principal_inertia: Vec3,
+        fix: Fixity,
+        offsets: Vec<Vec3>,
+        radii: Vec<f64>,
+    ) -> Self {
+        ClumpBody {
+            position,
+            velocity,
+            orientation,
+            spin,
+            angular_momentum,
+            mass,
+            principal_inertia,
+            fix,
+            offsets,
+            radii,
+        }
+    }
+
     /// One step of the law of motion.
     ///
     /// `force` and `moment` are the out-of-balance force and the moment about the centre of mass
@@ -343,6 +397,7 @@ impl ClumpBody {
             iterations: 0,
             converged: true,
             finite: true,
+            damping_work: 0.0,
         };
         let q0 = self.orientation;
         if free {
@@ -374,6 +429,17 @@ impl ClumpBody {
             self.angular_momentum = ig * w;
             self.orientation = quat_exp(&(w * dt)) * q0;
         }
+        let (mut fdx, mut mdw) = (fd, md);
+        for a in 0..3 {
+            if fx.translation(a) {
+                fdx[a] = 0.0;
+            }
+            if fx.rotation(a) {
+                mdw[a] = 0.0;
+            }
+        }
+        report.damping_work =
+            -(fdx.dot(&(v0 + self.velocity)) + mdw.dot(&(w0 + self.spin))) * 0.5 * h;
         let q = self.orientation.quaternion();
         report.finite = (self.position.norm_squared()
             + self.velocity.norm_squared()

@@ -1,9 +1,8 @@
 //! Clumps: rigid grains made of overlapping spheres ("pebbles"), issue 11.
 //!
-//! This first slice is standalone: templates with the mass properties of the pebbles' union,
-//! the rigid-body state of one clump and its law of motion, the pebble positions and velocities,
-//! and the sum of pebble loads onto the body. It is not yet wired into [`crate::Model`]; the
-//! checklist at the end says what wiring needs.
+//! Templates with the mass properties of the pebbles' union, the rigid-body state of one clump
+//! and its law of motion, the pebble positions and velocities, and the sum of pebble loads onto
+//! the body; in a [`crate::Model`] (see the end) the pebbles are balls moved by their clump.
 //!
 //! ```
 //! use dem_core::clump::{ClumpBody, ClumpTemplate, MassMethod, Pebble};
@@ -102,28 +101,26 @@
 //! [`sum_loads`] gathers pebble (or contact-point) forces and moments into F and M about the
 //! centre of mass, in a fixed order.
 //!
-//! # Wiring into `Model`: what remains
+//! # In the model
 //!
-//! - [ ] Storage: clumps as SoA columns beside the balls (position, velocity, orientation, spin,
-//!   angular momentum, mass, principal inertia, fixity, group, id); pebbles as balls flagged with
-//!   their clump index, so contact detection and the contact laws see spheres.
-//! - [ ] Detection: never form a contact between two pebbles of the same clump (filter the
-//!   candidate pairs by clump index in `detect.rs` / `model/lifecycle.rs`).
-//! - [ ] Force gather: the pebble sums of the CSR gather summed to the clump by [`sum_loads`] in
-//!   pebble order (deterministic for any thread count), then [`ClumpBody::step`] instead of the
-//!   ball law; the pebbles' positions and velocities written back after the step. The Verlet
-//!   skin test uses the pebbles' displacements (rotation moves them too).
-//! - [ ] Time step: the translational stiffness of a pebble's contacts against the clump's mass,
-//!   and the rotational one against the smallest principal moment (k r² / I₁).
-//! - [ ] Density scaling: an inertial mass and inertia for clumps like `inertial_mass`.
-//! - [ ] Energy tracking: local-damping work and body work of clumps.
-//! - [ ] Checkpoints: every field of [`ClumpBody`] (serde-ready) and the templates, so a restart
-//!   is bitwise; the half-step spin and angular momentum are both state.
-//! - [ ] VTK: pebbles as spheres with their clump id; measurement spheres count pebble volume
-//!   (the union, e.g. the template's volume for a clump wholly inside).
-//! - [ ] Deletion, groups, TOML scenarios, Python; genesis and gradations drawing templates scaled
-//!   by `scaled_to_diameter`; the two-pebble clump resting on a plane (reaction = weight, the
-//!   analytic pebble forces) as a model test.
+//! [`crate::Model::add_clump`] / [`crate::Model::add_clumps`] take a [`crate::ClumpSpec`]
+//! (template, density, origin, orientation, group, velocity, spin); the pebbles become balls
+//! flagged with their clump, and the model's room `model/clumps.rs` documents what differs for
+//! them: no contact inside a clump, the clump pass of the law of motion (pebble sums in
+//! template order, [`ClumpBody::step`], pebbles written back), masses, the time step, editing,
+//! deletion. Checkpoints store every field of the bodies (restart bitwise), VTK files carry each
+//! pebble's clump id. Tested in `model_tests.rs`: a two-pebble clump resting on a plane
+//! (reaction = weight and the lever-rule pebble forces to 1e-9), a free clump in a model (L
+//! bitwise, energy to 1e-11, pebbles rigid), a packing of clumps and balls bitwise at 1, 2 and
+//! 8 threads and across a restart with no contact inside a clump, the time step, the editing
+//! rules.
+//!
+//! What remains:
+//! - [ ] Measurement spheres count pebble volume (the union, e.g. the template's volume for a
+//!   clump wholly inside); today each pebble's overlap with the sphere is counted.
+//! - [ ] TOML scenarios and Python; genesis and gradations drawing templates scaled by
+//!   `scaled_to_diameter`; the clumped AG preset.
+//! - [ ] Density scaling of clumps (refused today).
 //! - [ ] Templates from a surface mesh (a documented filling method).
 
 mod body;
@@ -136,5 +133,7 @@ pub use template::{
     ClumpTemplate, DEFAULT_TOLERANCE, MassMethod, MassProperties, MassSource, Pebble,
 };
 
+#[cfg(test)]
+mod model_tests;
 #[cfg(test)]
 mod tests;

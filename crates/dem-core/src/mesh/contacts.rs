@@ -129,7 +129,7 @@ impl MeshBody {
     pub fn angular_velocity(&self) -> [f64; 3] {
         self.angular_velocity
     }
-    /// The reference point (world, m): centre of rotation and of [`crate::Model::mesh_moment`].
+    /// The reference point (world, m): centre of rotation and of [`crate::Model::mesh_load`].
     pub fn about(&self) -> [f64; 3] {
         self.about
     }

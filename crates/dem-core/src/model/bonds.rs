@@ -80,6 +80,9 @@ impl Model {
                 .into_iter()
                 .filter(|&(i, j)| {
                     let (iu, ju) = (i as usize, j as usize);
+                    if bl.is_pebble(iu) && bl.clump[iu] == bl.clump[ju] {
+                        return false; // pebbles of one clump
+                    }
                     let (gi, gj) = (bl.group[iu], bl.group[ju]);
                     let d = (bl.pos[ju] - bl.pos[iu]).norm() - bl.radius[iu] - bl.radius[ju];
                     ((gi == ga && gj == gb) || (gi == gb && gj == ga))
@@ -102,6 +105,13 @@ impl Model {
                 ));
             }
             let (i, j) = (self.index_of(a)? as u32, self.index_of(b)? as u32);
+            if self.same_clump(i, j) {
+                return Err(Error::invalid(
+                    "bond.pairs",
+                    format!("({a}, {b})"),
+                    "the two balls are pebbles of the same clump (a clump is rigid already)",
+                ));
+            }
             p.push(sort_key((i, j)));
         }
         p.sort_unstable();

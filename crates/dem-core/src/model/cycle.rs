@@ -108,6 +108,7 @@ impl Model {
         for w in self.balls.spin.iter_mut() {
             *w = Vec3::zeros();
         }
+        self.calm_clumps();
     }
 
     /// Gathers the contact forces and moments of the last force pass onto the balls (the
@@ -171,7 +172,14 @@ impl Model {
         } else {
             dt
         };
-        let rep = self.integrate(h, dt);
+        let mut rep = self.integrate(h, dt);
+        if !self.clumps.is_empty() {
+            let c = self.move_clumps(h, dt);
+            rep.max_disp2 = rep.max_disp2.max(c.max_disp2);
+            rep.bad = rep.bad.or(c.bad);
+            rep.damping_work += c.damping_work;
+            rep.body_work += c.body_work;
+        }
         if let Some(i) = rep.bad {
             return Err(Error::Unstable {
                 kind: Instability::NonFinite,
@@ -251,7 +259,11 @@ impl Model {
             return Ok(());
         }
         let ke = self.kinetic_energy();
-        let floor = 0.5 * self.balls.mass.iter().sum::<f64>();
+        let floor = if self.clumps.is_empty() {
+            0.5 * self.balls.mass.iter().sum::<f64>()
+        } else {
+            0.5 * self.total_mass()
+        };
         let reference = self.ke_checked.max(floor);
         if !ke.is_finite() || ke > self.params.kinetic_energy_growth_limit * reference {
             return Err(Error::Unstable {
@@ -298,12 +310,13 @@ impl Model {
         let (force, moment) = (&mut b.force, &mut b.moment);
         let (af, am) = (&b.applied_force, &b.applied_moment);
         let (csr, out) = (&self.csr, &self.out);
-        let (mass, im, ii, fix, group) = (
+        let (mass, im, ii, fix, group, clump) = (
             &b.mass,
             &b.inertial_mass,
             &b.inertial_inertia,
             &b.fix,
             &b.group,
+            &b.clump,
         );
         let reports: Vec<IntegrateReport> = pos
             .par_chunks_mut(BALL_CHUNK)
@@ -318,12 +331,13 @@ impl Model {
                 let n = ps.len();
                 let rg = r0..r0 + n;
                 let (af, am) = (&af[rg.clone()], &am[rg.clone()]);
-                let (mass, im, ii, fix, group) = (
+                let (mass, im, ii, fix, group, clump) = (
                     &mass[rg.clone()],
                     &im[rg.clone()],
                     &ii[rg.clone()],
                     &fix[rg.clone()],
                     &group[rg.clone()],
+                    &clump[rg.clone()],
                 );
                 let build = &build[rg];
                 for k in 0..n {
@@ -332,6 +346,10 @@ impl Model {
                     let (fc, mc) = contact::gather_one(csr, out, r0 + k);
                     fs[k] = fc;
                     ms[k] = mc;
+                    if clump[k] != crate::body::NO_CLUMP {
+                        // A pebble: its clump moves it (`move_clumps`).
+                        continue;
+                    }
                     let f = fc + g * mass[k] + af[k];
                     let m = mc + am[k];
                     let (v0, w0) = (vs[k], ws[k]);
@@ -574,10 +592,18 @@ impl Model {
     /// Kinetic energy Σ ½ m v² + ½ I ω² (J), with the inertial masses.
     pub fn kinetic_energy(&self) -> f64 {
         let b = &self.balls;
-        det_sum(b.len(), |i| {
+        let balls = det_sum(b.len(), |i| {
+            if b.is_pebble(i) {
+                return 0.0;
+            }
             0.5 * b.inertial_mass[i] * b.vel[i].norm_squared()
                 + 0.5 * b.inertial_inertia[i] * b.spin[i].norm_squared()
-        })
+        });
+        if self.clumps.is_empty() {
+            balls
+        } else {
+            balls + self.clump_kinetic_energy()
+        }
     }
 
     /// Strain energy stored in all contacts and bonds (J).
@@ -594,11 +620,11 @@ impl Model {
 }
 
 #[derive(Debug, Clone, Copy, Default)]
-struct IntegrateReport {
-    max_disp2: f64,
-    bad: Option<usize>,
-    damping_work: f64,
-    body_work: f64,
+pub(super) struct IntegrateReport {
+    pub max_disp2: f64,
+    pub bad: Option<usize>,
+    pub damping_work: f64,
+    pub body_work: f64,
 }
 
 /// The next `n` output slots (and, with energy tracking, work slots) of a force pass: split off

@@ -31,7 +31,10 @@ impl Model {
         {
             self.reorder();
         }
-        let cand = detect::ball_pairs(&self.balls.pos, &self.balls.radius, skin);
+        let mut cand = detect::ball_pairs(&self.balls.pos, &self.balls.radius, skin);
+        if !self.clumps.is_empty() {
+            cand.retain(|&(i, j)| !self.same_clump(i, j));
+        }
         let mut claimed = vec![false; cand.len()];
         let wcand = detect::ball_wall_pairs(&self.balls.pos, &self.balls.radius, &self.walls, skin);
         let mut wclaimed = vec![false; wcand.len()];
@@ -145,6 +148,9 @@ impl Model {
         )
         .into_iter()
         .filter(|&(i, j)| {
+            if self.same_clump(i, j) {
+                return false;
+            }
             let (iu, ju) = (i as usize, j as usize);
             let d = (self.balls.pos[ju] - self.balls.pos[iu]).norm();
             d - self.balls.radius[iu] - self.balls.radius[ju]

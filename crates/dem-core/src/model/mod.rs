@@ -5,6 +5,8 @@
 //! - [`walls`](self::walls): walls, vessels and servos;
 //! - [`meshes`](self::meshes): mesh walls, their motion and loads, and the detection of ball–mesh
 //!   pairs;
+//! - [`clumps`](self::clumps): clumps (rigid grains of pebbles), their editing and their pass of
+//!   the law of motion;
 //! - [`routes`](self::routes): the assignment table, its routes, and the routing of new contacts;
 //! - [`lifecycle`](self::lifecycle): contact detection's rebuild, the locality reorder, contacts
 //!   within a gap, preparation;
@@ -46,6 +48,7 @@ use std::sync::Arc;
 
 mod bonds;
 mod changes;
+mod clumps;
 mod cycle;
 mod history;
 #[cfg(test)]
@@ -60,6 +63,8 @@ mod timestep;
 mod walls;
 
 pub(crate) use changes::{Changes, Due};
+pub use clumps::ClumpSpec;
+pub(crate) use clumps::ClumpStore;
 pub(crate) use cycle::det_sum;
 pub use stages::{Stage, StageTimes};
 
@@ -144,6 +149,8 @@ pub struct Model {
     pub(crate) mesh_loads: Vec<MeshAcc>,
     /// Route of each (ball group, mesh) pair, as `routes_bw` for walls.
     pub(crate) routes_bm: Vec<u32>,
+    /// The clumps (see [`clumps`](self::clumps)).
+    pub(crate) clumps: ClumpStore,
     pub(crate) pool: Option<Arc<rayon::ThreadPool>>,
     pub(crate) dt_limit: (f64, u64),
     /// Scratch: each contact's stiffness row for the time-step estimate (global contact order).
@@ -203,6 +210,7 @@ impl Model {
             mesh_contacts: MeshContacts::default(),
             mesh_loads: Vec::new(),
             routes_bm: Vec::new(),
+            clumps: ClumpStore::default(),
             stiff_rows: Vec::new(),
             stage_times: None,
             pool: None,
@@ -220,6 +228,13 @@ impl Model {
     /// Replaces the simulation parameters (validated). The skin, once fixed, stays.
     pub fn set_params(&mut self, params: SimParams) -> Result<()> {
         params.validate()?;
+        if params.density_scaling && !self.clumps.is_empty() {
+            return Err(Error::invalid(
+                "simulation.density_scaling",
+                true,
+                "must be off in a model with clumps (density scaling does not scale clumps)",
+            ));
+        }
         if let TimeStep::Fixed(d) = params.time_step {
             self.dt = d;
         }
@@ -317,6 +332,7 @@ impl Model {
             .enumerate()
             .map(|(k, &id)| (id, k as u32))
             .collect();
+        self.rebuild_clump_index();
     }
 
     /// The dense index of a ball id.
@@ -357,11 +373,14 @@ impl Model {
         Ok(ids)
     }
 
-    /// Deletes balls by id, with their contacts.
+    /// Deletes balls by id, with their contacts. A pebble is deleted with its clump
+    /// ([`Model::delete_clumps`]).
     pub fn delete_balls(&mut self, ids: &[u64]) -> Result<()> {
         let mut kill = vec![false; self.balls.len()];
         for &id in ids {
-            kill[self.index_of(id)?] = true;
+            let i = self.index_of(id)?;
+            self.not_a_pebble(i, "deletion")?;
+            kill[i] = true;
         }
         let mut map = vec![u32::MAX; self.balls.len()];
         let mut perm = Vec::with_capacity(self.balls.len());
@@ -441,6 +460,7 @@ impl Model {
     /// re-estimated before the next cycle when a fixity changes.
     pub fn set_fixity(&mut self, id: u64, fix: Fixity) -> Result<()> {
         let i = self.index_of(id)?;
+        self.not_a_pebble(i, "fixity")?;
         if self.balls.fix[i] != fix {
             self.balls.fix[i] = fix;
             self.changes.fixity_changed();
@@ -475,11 +495,15 @@ impl Model {
             .collect()
     }
 
-    /// Sets the fixity of every ball of a group; returns how many.
+    /// Sets the fixity of every ball of a group, and of every clump whose pebbles are in it;
+    /// returns how many balls (pebbles included).
     pub fn set_group_fixity(&mut self, group: &str, fix: Fixity) -> Result<usize> {
         let ids = self.group_ids(group)?;
         for &id in &ids {
-            self.set_fixity(id, fix)?;
+            match self.clump_of_ball(id)? {
+                None => self.set_fixity(id, fix)?,
+                Some(c) => self.set_clump_fixity(c, fix)?,
+            }
         }
         Ok(ids.len())
     }
@@ -488,6 +512,7 @@ impl Model {
     pub fn set_velocity(&mut self, id: u64, v: [f64; 3]) -> Result<()> {
         crate::error::check_finite3("velocity", v)?;
         let i = self.index_of(id)?;
+        self.not_a_pebble(i, "velocity")?;
         self.balls.vel[i] = v3(v);
         Ok(())
     }
@@ -496,6 +521,7 @@ impl Model {
     pub fn set_spin(&mut self, id: u64, w: [f64; 3]) -> Result<()> {
         crate::error::check_finite3("spin", w)?;
         let i = self.index_of(id)?;
+        self.not_a_pebble(i, "spin")?;
         self.balls.spin[i] = v3(w);
         Ok(())
     }
@@ -504,6 +530,7 @@ impl Model {
     pub fn set_position(&mut self, id: u64, x: [f64; 3]) -> Result<()> {
         crate::error::check_finite3("position", x)?;
         let i = self.index_of(id)?;
+        self.not_a_pebble(i, "position")?;
         self.balls.pos[i] = v3(x);
         self.changes.positions_changed();
         Ok(())
@@ -513,6 +540,7 @@ impl Model {
     pub fn set_radius(&mut self, id: u64, r: f64) -> Result<()> {
         crate::error::check_positive("radius", r)?;
         let i = self.index_of(id)?;
+        self.not_a_pebble(i, "radius")?;
         self.balls.radius[i] = r;
         self.balls.update_mass(i);
         self.changes.balls_changed();
@@ -529,10 +557,14 @@ impl Model {
         Ok(())
     }
 
-    /// The out-of-balance force on a ball (contacts + gravity + applied) (N).
+    /// The out-of-balance force on a ball (contacts + gravity + applied) (N). For a pebble:
+    /// its contacts and applied force only (gravity acts on the clump).
     pub fn unbalanced_force(&self, i: usize) -> Vec3 {
-        self.balls.force[i]
-            + v3(self.params.gravity) * self.balls.mass[i]
-            + self.balls.applied_force[i]
+        let weight = if self.balls.is_pebble(i) {
+            Vec3::zeros()
+        } else {
+            v3(self.params.gravity) * self.balls.mass[i]
+        };
+        self.balls.force[i] + weight + self.balls.applied_force[i]
     }
 }

@@ -88,6 +88,10 @@ impl Model {
                 for i in ci * CHUNK..((ci + 1) * CHUNK).min(n) {
                     // A fixed component is not integrated, so it sets no limit (its contacts
                     // still stiffen the free balls they touch).
+                    if b.is_pebble(i) {
+                        // Its clump's limit is taken below.
+                        continue;
+                    }
                     let fix = b.fix[i];
                     let (mut kt_max, mut kr_max) = (0.0f64, 0.0f64);
                     for a in 0..3 {
@@ -114,11 +118,17 @@ impl Model {
                 best
             })
             .collect();
-        let (t2, who) =
+        let (mut t2, mut who) =
             limits.into_iter().fold(
                 (f64::INFINITY, usize::MAX),
                 |a, x| if x.0 < a.0 { x } else { a },
             );
+        if !self.clumps.is_empty() {
+            let c = self.clump_limit(kt, kr);
+            if c.0 < t2 {
+                (t2, who) = c;
+            }
+        }
         (t2.sqrt(), who)
     }
 
@@ -145,6 +155,9 @@ impl Model {
             let s = self.params.safety_factor;
             let b = &mut self.balls;
             for i in 0..b.len() {
+                if b.is_pebble(i) {
+                    continue; // never: clumps refuse density scaling
+                }
                 let kmax = kt[i].max();
                 let rmax = kr[i].max();
                 b.inertial_mass[i] = if kmax > 0.0 {
