@@ -18,6 +18,9 @@ pub struct Measurement {
     /// to end 2, F: force on end 2).
     pub stress: [[f64; 3]; 3],
     /// Porosity: 1 − (volume of balls inside the sphere, by exact sphere-sphere intersection) / V.
+    /// A pebble's part counts × its clump's union volume / the sum of its pebbles' volumes: exact
+    /// for a clump wholly inside or outside the sphere; a clump cut by the sphere's surface
+    /// shares its overlaps out in proportion to the pebbles' parts inside.
     pub porosity: f64,
     /// Coordination number: active contacts per ball over the balls whose centres are inside.
     pub coordination: f64,
@@ -55,8 +58,13 @@ impl Model {
         let c = v3(center);
         let b = &self.balls;
         let vol = 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        let shares = self.clump_volume_shares();
         let solid = det_sum(b.len(), |i| {
-            sphere_intersection_volume(b.radius[i], radius, (b.pos[i] - c).norm())
+            let v = sphere_intersection_volume(b.radius[i], radius, (b.pos[i] - c).norm());
+            match b.clump[i] {
+                crate::body::NO_CLUMP => v,
+                k => v * shares[k as usize],
+            }
         });
         let inside: Vec<bool> = (0..b.len())
             .map(|i| (b.pos[i] - c).norm() < radius)
@@ -162,8 +170,9 @@ impl Model {
         Ok(e)
     }
 
-    /// The unbalanced-force ratio: mean |out-of-balance force| over the free balls divided by the
-    /// mean |contact force| over the active contacts (PFC's mechanical ratio); 0 with no contacts.
+    /// The unbalanced-force ratio: mean |out-of-balance force| over the free bodies (balls that
+    /// are not pebbles, and clumps: the sum over the pebbles plus the weight) divided by the mean
+    /// |contact force| over the active contacts (PFC's mechanical ratio); 0 with no contacts.
     #[allow(unused_assignments)] // the last array of `for_each_contact_array!` advances offsets nobody reads
     pub fn unbalanced_ratio(&self) -> f64 {
         let b = &self.balls;
@@ -171,14 +180,23 @@ impl Model {
         if n == 0 {
             return 0.0;
         }
-        let unb = det_sum(n, |i| {
-            if b.fix[i].0 == 0 {
+        let mut unb = det_sum(n, |i| {
+            if b.fix[i].0 == 0 && !b.is_pebble(i) {
                 self.unbalanced_force(i).norm()
             } else {
                 0.0
             }
         });
-        let free = b.fix.iter().filter(|f| f.0 == 0).count().max(1) as f64;
+        let mut free = (0..n)
+            .filter(|&i| b.fix[i].0 == 0 && !b.is_pebble(i))
+            .count();
+        if !self.clumps.is_empty() {
+            // A clump is one body: its pebbles' sums and its weight.
+            let (u, f) = self.clump_unbalanced();
+            unb += u;
+            free += f;
+        }
+        let free = free.max(1) as f64;
         let mut fsum = 0.0;
         let mut count = 0usize;
         let mut off = 0;

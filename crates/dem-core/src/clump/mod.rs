@@ -116,8 +116,6 @@
 //! rules.
 //!
 //! What remains:
-//! - [ ] Measurement spheres count pebble volume (the union, e.g. the template's volume for a
-//!   clump wholly inside); today each pebble's overlap with the sphere is counted.
 //! - [ ] TOML scenarios and Python; genesis and gradations drawing templates scaled by
 //!   `scaled_to_diameter`; the clumped AG preset.
 //! - [ ] Density scaling of clumps (refused today).

@@ -102,11 +102,13 @@ fn a_two_pebble_clump_rests_on_a_plane_with_the_lever_rule_forces() {
     );
     // Not a trivial split: the unequal pebbles carry different shares.
     assert!((f1 - f2).abs() > 0.1 * w, "{f1} {f2}");
-    // At rest: no spin, no drift.
+    // At rest: no spin, no drift, and the clump counts as one balanced body.
     assert!(
         c.velocity().norm() < 1e-9 && c.spin().norm() < 1e-6,
         "{c:?}"
     );
+    let ratio = m.unbalanced_ratio();
+    assert!(ratio < 1e-8, "unbalanced ratio {ratio}");
 }
 
 /// A clump spinning free inside a model (no gravity, no contact): the model's clump pass keeps
@@ -148,6 +150,15 @@ fn a_free_clump_in_a_model_keeps_its_angular_momentum_and_shape() {
     for (a, b) in dist(&m).iter().zip(d0) {
         assert!((a - b).abs() < 1e-14, "{a} vs {b}");
     }
+    // A measurement sphere holding the whole clump counts its union's volume once.
+    let v = c.mass() / 2650.0;
+    let r = 0.05;
+    let got = m
+        .measure(crate::math::arr(&c.position()), r)
+        .unwrap()
+        .porosity;
+    let want = 1.0 - v / (4.0 / 3.0 * std::f64::consts::PI * r * r * r);
+    assert!((got - want).abs() < 1e-14, "{got} vs {want}");
     let moved = c.position() - p0;
     assert!((moved - nalgebra::Vector3::new(0.5, 0.0, -0.2) * 0.1).norm() < 1e-12);
     // The pebbles' velocities are the rigid-body field v + ω × (x_k − x).

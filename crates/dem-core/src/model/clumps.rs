@@ -32,8 +32,9 @@
 //!   applied load on a pebble acts on the clump at the pebble's centre.
 //! - **Density scaling** does not scale clumps, so the two are refused together.
 //!
-//! Not yet: measurement spheres count each pebble's overlap with the sphere, so a clump's
-//! pebble overlaps are counted twice there (the union is not yet used).
+//! - **Measurements**: the unbalanced-force ratio counts a clump as one body (its pebbles' sums
+//!   and its weight); a measurement sphere counts a pebble's part × its clump's union volume /
+//!   its pebbles' summed volume (exact for a clump wholly inside or outside).
 
 use super::cycle::IntegrateReport;
 use super::*;
@@ -448,6 +449,42 @@ impl Model {
             .iter()
             .map(|b| b.translational_energy() + b.rotational_energy())
             .sum()
+    }
+
+    /// Σ over the free clumps of |Σ_k (f_k + f_applied,k) + m g| (N), and how many are free.
+    pub(crate) fn clump_unbalanced(&self) -> (f64, usize) {
+        let g = v3(self.params.gravity);
+        let b = &self.balls;
+        let (mut sum, mut free) = (0.0, 0);
+        for (c, body) in self.clumps.bodies.iter().enumerate() {
+            if body.fixity().0 != 0 {
+                continue;
+            }
+            let mut f = g * body.mass();
+            for &i in self.clumps.pebble_index(c) {
+                f += b.force[i as usize] + b.applied_force[i as usize];
+            }
+            sum += f.norm();
+            free += 1;
+        }
+        (sum, free)
+    }
+
+    /// Each clump's union volume over the sum of its pebbles' volumes (≤ 1), for the measured
+    /// porosity.
+    pub(crate) fn clump_volume_shares(&self) -> Vec<f64> {
+        let b = &self.balls;
+        (0..self.clumps.len())
+            .map(|c| {
+                let peb = self.clumps.pebble_index(c);
+                let sum: f64 = peb
+                    .iter()
+                    .map(|&i| 4.0 / 3.0 * std::f64::consts::PI * b.radius[i as usize].powi(3))
+                    .sum();
+                let union = self.clumps.bodies[c].mass() / b.density[peb[0] as usize];
+                union / sum
+            })
+            .collect()
     }
 
     /// The gravitational mass of the model: free balls and clumps, each clump once (kg).
