@@ -35,7 +35,8 @@ pub(crate) struct Input {
     spec: Option<PathBuf>,
     /// A specimen of the report instead of a file [default: ag]; one of: ag, ag-wet, ag-ss20,
     /// ag-ss20-wet, c5n, c5n-wet, c5n-linear, c5n-linear-wet, c5b, c5b-wet, c5b-linear,
-    /// c5b-linear-wet, c5q, c5q-moist, c5q-ss20, c5q-ss20-moist.
+    /// c5b-linear-wet, c5q, c5q-moist, c5q-ss20, c5q-ss20-moist, ag-clump, ag-clump-ss20
+    /// (AG with two-pebble clumps).
     #[arg(long, conflicts_with = "spec")]
     preset: Option<String>,
     /// Output folder (created) [default: pavegrid-out/<genesis|triaxial>/<name>].

@@ -17,11 +17,13 @@
 
 use dem_core::contact_model::{HillProps, LinearProps, ModelProps};
 use dem_core::rng::Rng;
-use dem_core::{BallSpec, Model, Servo, SimParams, TimeStep};
+use dem_core::{BallSpec, ClumpSpec, Model, Servo, SimParams, TimeStep};
 use geogrid::{GridHandle, InsertOptions};
+use nalgebra::{Quaternion, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::shape::GrainTemplate;
 use crate::spec::{GrainContact, SpecimenSpec};
 use crate::vessel::{SphereAverage, VesselWalls, measure_spheres, vessel_centre};
 
@@ -94,7 +96,8 @@ pub struct GenesisReport {
     pub grain_wall_contacts: usize,
     /// Active grid-grain contacts.
     pub grid_grain_contacts: usize,
-    /// Mechanical coordination of the grains: 2 × grain-grain contacts / grains.
+    /// Mechanical coordination of the grains: 2 × grain-grain contacts / grains (with clumps,
+    /// pebble-pebble contacts: two clumps touching at two pebbles count twice).
     pub coordination: f64,
     /// Grid balls (0 without a grid).
     pub grid_balls: usize,
@@ -318,8 +321,23 @@ fn genesis_inner(
                 .collect()
         }
     };
-    let specs = place_cloud(&diameters, spec, grid.as_ref(), &grid_balls, &mut rng)?;
-    model.add_balls(&specs)?;
+    let shape = spec.material.shape.template()?;
+    let grains = place_cloud(
+        &diameters,
+        spec,
+        grid.as_ref(),
+        &grid_balls,
+        shape.as_ref(),
+        &mut rng,
+    )?;
+    match grains {
+        Cloud::Balls(b) => {
+            model.add_balls(&b)?;
+        }
+        Cloud::Clumps(c) => {
+            model.add_clumps(&c)?;
+        }
+    }
     *model.rng() = rng;
     *slot = Some(model);
     let model = slot.as_mut().expect("set above");
@@ -461,22 +479,35 @@ fn exclusion_volume(grid: Option<&GridHandle>, spec: &SpecimenSpec) -> f64 {
         .sum()
 }
 
+/// The grains of a cloud: balls, or clumps.
+enum Cloud {
+    Balls(Vec<BallSpec>),
+    Clumps(Vec<ClumpSpec>),
+}
+
 /// Places the grains at uniformly random positions wholly inside the vessel, clear of the
 /// exclusion regions and of every grid ball (the join balls of the outer half ribs protrude a
 /// little beyond the exclusion regions; memo line 2370: "no grain-vessel or grain-grid
-/// overlaps"), overlaps between grains allowed, largest first.
+/// overlaps"), overlaps between grains allowed, largest first. A clump (`shape`) is placed by
+/// its bounding sphere about its centre of mass, with a uniformly random orientation drawn
+/// after its position (see [`crate::shape`]).
 fn place_cloud(
     diameters: &[f64],
     spec: &SpecimenSpec,
     grid: Option<&GridHandle>,
     grid_balls: &[([f64; 3], f64)],
+    shape: Option<&GrainTemplate>,
     rng: &mut Rng,
-) -> Result<Vec<BallSpec>> {
+) -> Result<Cloud> {
     use crate::spec::Vessel;
     const TRIES: usize = 100_000;
     let mut out = Vec::with_capacity(diameters.len());
+    let mut clumps = Vec::new();
     for &d in diameters {
-        let r = d / 2.0;
+        let r = match shape {
+            None => d / 2.0,
+            Some(t) => t.bound * d,
+        };
         let mut placed = None;
         for _ in 0..TRIES {
             let c = match &spec.vessel {
@@ -516,9 +547,29 @@ fn place_cloud(
                 "the exclusion regions leave no room for the grains: use fewer or thinner grids, or a larger vessel",
             ));
         };
-        out.push(BallSpec::new(c, r, spec.material.density).group(GRAIN_GROUP));
+        match shape {
+            None => out.push(BallSpec::new(c, r, spec.material.density).group(GRAIN_GROUP)),
+            Some(t) => {
+                let template = t.at(d)?;
+                let q = crate::shape::random_orientation(rng);
+                // The template's origin such that its centre of mass lands at `c`.
+                let rot = UnitQuaternion::new_normalize(Quaternion::new(q[0], q[1], q[2], q[3]));
+                let x = rot.transform_vector(&template.mass_properties().centroid);
+                let mut s = ClumpSpec::new(
+                    template,
+                    spec.material.density,
+                    [c[0] - x.x, c[1] - x.y, c[2] - x.z],
+                )
+                .group(GRAIN_GROUP);
+                s.orientation = q;
+                clumps.push(s);
+            }
+        }
     }
-    Ok(out)
+    Ok(match shape {
+        None => Cloud::Balls(out),
+        Some(_) => Cloud::Clumps(clumps),
+    })
 }
 
 /// The key path of the packing steps' cycle limit.
@@ -708,6 +759,22 @@ pub fn contact_counts(model: &Model) -> (usize, usize, usize) {
     (gg, gw, gridg)
 }
 
+/// The number of grains: balls of the grain group that are not pebbles, and clumps whose
+/// pebbles are in it (a clump counts once).
+pub fn grain_count(model: &Model) -> Result<usize> {
+    let mut clumps = std::collections::BTreeSet::new();
+    let mut balls = 0;
+    for id in model.group_ids(GRAIN_GROUP)? {
+        match model.clump_of_ball(id)? {
+            None => balls += 1,
+            Some(c) => {
+                clumps.insert(c);
+            }
+        }
+    }
+    Ok(balls + clumps.len())
+}
+
 #[allow(clippy::too_many_arguments)]
 fn report(
     model: &mut Model,
@@ -723,7 +790,7 @@ fn report(
     let spheres = measure_spheres(model, walls)?;
     let d = walls.dimensions(model);
     let (gg, gw, gridg) = contact_counts(model);
-    let grains = model.group_ids(GRAIN_GROUP)?.len();
+    let grains = grain_count(model)?;
     let v0 = spec.vessel.volume();
     let (grid_balls, grid_bonds_intact, grid_strain_energy) = match grid {
         Some(g) => (

@@ -63,6 +63,7 @@ pub mod genesis;
 pub mod gradation;
 pub mod io;
 pub mod published;
+pub mod shape;
 pub mod spec;
 pub mod study;
 pub mod test;

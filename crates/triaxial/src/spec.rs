@@ -30,6 +30,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, check_in, check_non_negative, check_positive};
 use crate::gradation::Gradation;
+use crate::shape::GrainShape;
 
 /// The material vessel, centred at the origin with its axis along z.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -193,6 +194,10 @@ pub struct MaterialSpec {
     /// The grain-grain contact model (default: hill, granite).
     #[serde(default)]
     pub contact: GrainContact,
+    /// The grains' shape: spheres (default) or clumps of one template
+    /// (`{ type = "clump", pebbles = [[x, y, z, r], ...] }`, see [`crate::shape`]).
+    #[serde(default, skip_serializing_if = "GrainShape::is_sphere")]
+    pub shape: GrainShape,
 }
 
 fn density() -> f64 {
@@ -532,7 +537,7 @@ fn default_name() -> String {
 }
 
 /// The names [`SpecimenSpec::preset`] knows.
-pub const PRESETS: [&str; 16] = [
+pub const PRESETS: [&str; 18] = [
     "ag",
     "ag-wet",
     "ag-ss20",
@@ -549,6 +554,8 @@ pub const PRESETS: [&str; 16] = [
     "c5q-ss20-moist",
     "c5n-linear-wet",
     "c5b-linear-wet",
+    "ag-clump",
+    "ag-clump-ss20",
 ];
 
 impl SpecimenSpec {
@@ -561,6 +568,9 @@ impl SpecimenSpec {
     ///   20 kPa within 3 mm (line 2488). With the grid, n_c stays 0.58: here n_c is relative to
     ///   the whole vessel, so the grid specimen draws the same grains (the memo's 0.427 is
     ///   relative to a volume it does not state).
+    /// - `ag-clump`, `ag-clump-ss20` (issue 11, not in the memo): `ag` and `ag-ss20` with
+    ///   clumped grains, [`GrainShape::ag_pair`] (two equal pebbles one radius apart) scaled to
+    ///   each grain's volume-equivalent diameter; everything else as `ag`.
     /// - `c5n`, `c5b` (hill memo §2.3, lines 3071-3124): cylinder 170 mm × 240 mm, E*_v
     ///   500 MPa, S_RN 10000, P_m 150 kPa, the rest as AG; hill or `-linear` (E* 500 MPa,
     ///   κ* 1.5, μ 0.4); test at 150 kPa, cycles to 0.02 % and 0.05 %; `-wet`: 20 kPa within
@@ -577,7 +587,8 @@ impl SpecimenSpec {
         let base = name
             .trim_end_matches("-wet")
             .trim_end_matches("-moist")
-            .to_string();
+            .replace("-clump", "");
+        let clumped = name.contains("-clump");
         let wet = name.ends_with("-wet") || name.ends_with("-moist");
         if !PRESETS.contains(&name) {
             return Err(Error::invalid(
@@ -671,6 +682,11 @@ impl SpecimenSpec {
                 friction: friction(),
                 local_damping: damping(),
                 contact,
+                shape: if clumped {
+                    GrainShape::ag_pair()
+                } else {
+                    GrainShape::Sphere
+                },
             },
             packing,
             grid: grid.map(|g| GridChoice {
@@ -737,6 +753,7 @@ impl SpecimenSpec {
                 ),
             ));
         }
+        m.shape.template()?;
         check_positive("material.density", m.density, " kg/m³")?;
         check_non_negative("material.friction", m.friction, "")?;
         check_in(

@@ -21,11 +21,16 @@
 //!   principal moment: that is what the contact laws' damping sees (PFC uses the clump's mass
 //!   for a pebble's contacts) and what the stiffness estimate divides. Kinetic energy, the
 //!   kinetic-energy check's floor and gravity count each clump once, never its pebbles.
-//! - **Time step**: a clump's translational stiffness is the sum of its pebbles' rows; its
-//!   rotational stiffness is bounded by Σ_k (k_r,k + k_t,k (|x_k − x| + r_k)²) per axis (every
-//!   contact point of pebble k is within |x_k − x| + r_k of the centre), set against the smallest
-//!   principal moment: the limit is min(√(m / k_t), √(I₁ / k_r)) over the free components. The
-//!   clump that sets the limit is named by its first pebble's id.
+//! - **Time step**: a clump's translational stiffness is the sum of its pebbles' rows, against
+//!   its mass (per global component, as for a ball). Its rotational stiffness about each
+//!   principal axis a is bounded by K_a = Σ_k (k_t,k ρ_a,k² + k_r,k), with k_t,k and k_r,k the
+//!   largest components of pebble k's rows and ρ_a,k = (the distance of pebble k's centre from
+//!   axis a) + r_k the largest lever arm of a contact on it about that axis, against I_a. The
+//!   limit is min(√(m / k_t), min_a √(I_a / K_a)), the rotation left out when every rotation
+//!   component is fixed. This is the diagonal estimate the balls use (per degree of freedom,
+//!   no coupling), with the pebble's own rotational row added on top of the lever-arm term
+//!   (conservative: the shear lever is counted twice). The clump that sets the limit is named
+//!   by its first pebble's id.
 //! - **Editing**: a pebble's velocity, spin, position, radius and fixity belong to its clump
 //!   ([`Model::set_clump_velocity`], [`Model::set_clump_spin`], [`Model::set_clump_fixity`]);
 //!   setting them on the ball is an error, as is deleting a pebble (delete the clump). An
@@ -503,30 +508,39 @@ impl Model {
         let mut best = (f64::INFINITY, usize::MAX);
         for (c, body) in self.clumps.bodies.iter().enumerate() {
             let peb = self.clumps.pebble_index(c);
-            let x = body.position();
-            let (mut t, mut r) = (Vec3::zeros(), Vec3::zeros());
+            let offsets = body.offsets();
+            let mut t = Vec3::zeros();
+            // Rotational stiffness about each principal axis.
+            let mut r = Vec3::zeros();
             for (k, &i) in peb.iter().enumerate() {
                 let i = i as usize;
-                let arm = (body.pebble_position(k) - x).norm() + self.balls.radius[i];
                 t += kt[i];
-                r += kr[i] + Vec3::repeat(kt[i].max() * arm * arm);
+                let (ktm, krm, rad) = (kt[i].max(), kr[i].max(), self.balls.radius[i]);
+                let o = offsets[k];
+                for a in 0..3 {
+                    let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+                    let arm = (o[b] * o[b] + o[c] * o[c]).sqrt() + rad;
+                    r[a] += ktm * arm * arm + krm;
+                }
             }
             let fix = body.fixity();
-            let (mut t_max, mut r_max) = (0.0f64, 0.0f64);
+            let mut t_max = 0.0f64;
             for a in 0..3 {
                 if t[a] > t_max && !fix.translation(a) {
                     t_max = t[a];
-                }
-                if r[a] > r_max && !fix.rotation(a) {
-                    r_max = r[a];
                 }
             }
             if t_max > 0.0 && body.mass() / t_max < best.0 {
                 best = (body.mass() / t_max, peb[0] as usize);
             }
-            let i1 = body.principal_inertia().x;
-            if r_max > 0.0 && i1 / r_max < best.0 {
-                best = (i1 / r_max, peb[0] as usize);
+            if (0..3).all(|a| fix.rotation(a)) {
+                continue;
+            }
+            let inertia = body.principal_inertia();
+            for a in 0..3 {
+                if r[a] > 0.0 && inertia[a] / r[a] < best.0 {
+                    best = (inertia[a] / r[a], peb[0] as usize);
+                }
             }
         }
         best
