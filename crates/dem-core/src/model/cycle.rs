@@ -291,17 +291,23 @@ impl Model {
     }
 
     fn integrate(&mut self, h: f64, dt: f64) -> IntegrateReport {
-        if self.params.energy_tracking {
-            self.integrate_impl::<true>(h, dt)
-        } else {
-            self.integrate_impl::<false>(h, dt)
+        // Without clumps the pebble test is compiled out (no column read per ball).
+        match (self.params.energy_tracking, self.clumps.is_empty()) {
+            (true, true) => self.integrate_impl::<true, false>(h, dt),
+            (true, false) => self.integrate_impl::<true, true>(h, dt),
+            (false, true) => self.integrate_impl::<false, false>(h, dt),
+            (false, false) => self.integrate_impl::<false, true>(h, dt),
         }
     }
 
     /// The law of motion (central differences with PFC local damping F_d = −α|F| sign(v), per
     /// component); reports the largest displacement since the last rebuild and the first ball
     /// whose state is not finite.
-    fn integrate_impl<const ENERGY: bool>(&mut self, h: f64, dt: f64) -> IntegrateReport {
+    fn integrate_impl<const ENERGY: bool, const CLUMPS: bool>(
+        &mut self,
+        h: f64,
+        dt: f64,
+    ) -> IntegrateReport {
         let alphas = &self.damping;
         let g = v3(self.params.gravity);
         let b = &mut self.balls;
@@ -346,7 +352,7 @@ impl Model {
                     let (fc, mc) = contact::gather_one(csr, out, r0 + k);
                     fs[k] = fc;
                     ms[k] = mc;
-                    if clump[k] != crate::body::NO_CLUMP {
+                    if CLUMPS && clump[k] != crate::body::NO_CLUMP {
                         // A pebble: its clump moves it (`move_clumps`).
                         continue;
                     }
