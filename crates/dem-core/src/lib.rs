@@ -56,6 +56,7 @@ pub use history::{History, HistoryItem};
 pub use measure::{ContactView, Energies, EnergyReport, Measurement};
 pub use model::{ClumpSpec, Model, Progress, Stage, StageTimes};
 pub use params::{SimParams, TimeStep};
+pub use servo::MeshServo;
 pub use servo::Servo;
 pub use wall::{AreaRule, Wall, WallShape};
 

@@ -6,6 +6,7 @@
 //!   `motion` (velocity, angular velocity, reference point, displacement, arm, cosine of the
 //!   smooth-crease angle);
 //! - `mesh_walls/loads` (mesh × 10: force, moment, normal force, Σ k_n, contacts, power);
+//! - `mesh_walls` attribute `servos` (JSON, when a mesh is force-controlled);
 //! - `mesh_walls/contacts/<model>`: the ball–mesh pairs of one contact model — `keys` (ball
 //!   index, mesh index), `entry`, `fresh` (the state a new contact starts from, the model's
 //!   columns), `cand_start` / `cands` (candidate triangles), `slot_start`, `slot_feature` (kind
@@ -96,6 +97,9 @@ pub(super) fn write(m: &Model, g: &hdf5::Group, out: &[ContactOut]) -> hdf5::Res
     mg.new_dataset_builder()
         .with_data(&rows(&loads)?)
         .create("loads")?;
+    if !m.mesh_servos.is_empty() {
+        str_attr(&mg, "servos", &super::json(&m.mesh_servos))?;
+    }
     let cg = mg.create_group("contacts")?;
     let mut off = 0;
     let mut res = Ok(());
@@ -253,6 +257,10 @@ pub(super) fn read(m: &mut Model, g: &hdf5::Group, path: &Path) -> Result<Vec<Co
             power: r[9],
         })
         .collect();
+    if mg.attr("servos").is_ok() {
+        let s = read_str_attr(&mg, "servos").map_err(&e)?;
+        m.mesh_servos = serde_json::from_str(&s).map_err(|x| bad("servos", x.to_string()))?;
+    }
     let cg = mg.group("contacts").map_err(&e)?;
     let n_balls = m.balls.len();
     let sizes: Vec<[usize; 3]> = m

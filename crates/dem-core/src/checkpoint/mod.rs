@@ -68,7 +68,7 @@ fn read_str_attr(g: &hdf5::Group, name: &str) -> hdf5::Result<String> {
     Ok(v.as_str().to_string())
 }
 
-fn json<T: serde::Serialize>(v: &T) -> String {
+pub(super) fn json<T: serde::Serialize>(v: &T) -> String {
     serde_json::to_string(v).unwrap_or_else(|_| "null".into())
 }
 

@@ -406,3 +406,64 @@ fn a_ball_near_a_mesh_limits_the_time_step_before_it_touches() {
     assert!((limit - want).abs() < 1e-12 * want, "{limit} vs {want}");
     assert_eq!(who, m.ball_ids()[0]);
 }
+
+/// Issue 11: "a servo on its normal force". A plate (a tessellated square) above a ball lying
+/// on a plane floor is pressed down by a servo to 5 N: the plate's load, the floor's reaction
+/// and the ball's contact sums all reach 5 N, and a checkpoint keeps the servo (restart
+/// bitwise).
+#[test]
+fn a_mesh_servo_presses_a_plate_to_its_target_force() {
+    let setup = || {
+        let mut m = Model::new(SimParams {
+            local_damping: 0.7,
+            ..Default::default()
+        })
+        .unwrap();
+        m.add_wall(crate::wall::Wall::plane("floor", [0.0; 3], [0.0, 0.0, 1.0]))
+            .unwrap();
+        m.add_ball(&BallSpec::new([0.0, 0.0, 0.01], 0.01, 2650.0))
+            .unwrap();
+        let plate = square([-0.05, -0.05, 0.0205], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0], 4);
+        m.add_mesh_wall("plate", "plate", plate).unwrap();
+        let lin = ModelProps::Linear(LinearProps::new(1e8, 1.0));
+        m.set_contact_model("ball", "wall", lin.clone()).unwrap();
+        m.set_contact_model("ball", "plate", lin).unwrap();
+        let mut s = crate::MeshServo::new("plate", [0.0, 0.0, -2.0], 5.0);
+        s.max_velocity = 0.1;
+        m.set_mesh_servo(s).unwrap();
+        m
+    };
+    let mut m = setup();
+    m.cycle(3000).unwrap();
+    let dir = std::env::temp_dir().join(format!("pavegrid-mesh-servo-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("servo.h5");
+    m.save(&path).unwrap();
+    let mut r = Model::load(&path).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(r.mesh_servos(), m.mesh_servos());
+    m.cycle(7000).unwrap();
+    r.cycle(7000).unwrap();
+    assert_eq!(bits(&m), bits(&r), "the restart differs");
+    let l = m.mesh_load(0);
+    assert!(
+        (l.force.z - 5.0).abs() < 1e-6 * 5.0,
+        "plate load {:?}",
+        l.force
+    );
+    assert!((m.wall_force(0).z.abs() - 5.0).abs() < 1e-6 * 5.0);
+    assert!((m.balls().force[0].norm()).abs() < 1e-6 * 5.0);
+    // Removed, the plate keeps the servo's last velocity (here ~0: it had converged).
+    let s = m.remove_mesh_servo("plate").unwrap();
+    assert_eq!(s.target_force, 5.0);
+    assert!(m.mesh_servos().is_empty());
+    // Bad input names the field.
+    let e = m
+        .set_mesh_servo(crate::MeshServo::new("plate", [0.0; 3], 1.0))
+        .unwrap_err();
+    assert!(e.to_string().contains("mesh_servo.axis"), "{e}");
+    let e = m
+        .set_mesh_servo(crate::MeshServo::new("nope", [0.0, 0.0, 1.0], 1.0))
+        .unwrap_err();
+    assert!(e.to_string().contains("nope"), "{e}");
+}

@@ -566,6 +566,7 @@ impl Model {
             let power: f64 = self.wall_loads.iter().map(|l| l.power).sum();
             self.energy.boundary_work -= power * dt;
         }
+        self.mesh_servo_velocities();
         // Servos set the wall velocities for the next cycle.
         for k in 0..self.servos.len() {
             let s = &self.servos[k];

@@ -73,6 +73,48 @@ impl Model {
         m.set_motion(velocity, angular_velocity, q)
     }
 
+    /// Puts mesh wall `servo.mesh` under force control (replacing any servo it had).
+    pub fn set_mesh_servo(&mut self, servo: crate::servo::MeshServo) -> Result<()> {
+        servo.validate("mesh_servo")?;
+        self.mesh_index(&servo.mesh)?;
+        self.mesh_servos.retain(|s| s.mesh != servo.mesh);
+        self.mesh_servos.push(servo);
+        Ok(())
+    }
+
+    /// Removes the servo of a mesh wall; returns it (`None`: it had none). The mesh keeps the
+    /// velocity the servo last gave it.
+    pub fn remove_mesh_servo(&mut self, mesh: &str) -> Option<crate::servo::MeshServo> {
+        let k = self.mesh_servos.iter().position(|s| s.mesh == mesh)?;
+        Some(self.mesh_servos.remove(k))
+    }
+
+    /// The mesh servos.
+    pub fn mesh_servos(&self) -> &[crate::servo::MeshServo] {
+        &self.mesh_servos
+    }
+
+    /// After a force pass: every enabled mesh servo sets its mesh's velocity for the next cycle
+    /// along its axis (the angular velocity is kept).
+    pub(super) fn mesh_servo_velocities(&mut self) {
+        for s in &self.mesh_servos {
+            if !s.enabled {
+                continue;
+            }
+            let Some(k) = self.meshes.iter().position(|m| m.name == s.mesh) else {
+                continue;
+            };
+            let a = s.unit_axis();
+            let l = self.mesh_loads.get(k).copied().unwrap_or_default();
+            let push = -(l.force.x * a[0] + l.force.y * a[1] + l.force.z * a[2]);
+            let v = s.speed(push, l.kn, self.dt);
+            let m = &mut self.meshes[k];
+            let (w, q) = (m.angular_velocity, m.about);
+            // Finite by construction (validated axis, capped speed).
+            let _ = m.set_motion([a[0] * v, a[1] * v, a[2] * v], w, q);
+        }
+    }
+
     /// What the balls did to mesh wall `k` in the last force pass (force, moment about its
     /// reference point, normal force, Σ k_n, contacts, power); zero for an unknown index.
     pub fn mesh_load(&self, k: usize) -> MeshAcc {

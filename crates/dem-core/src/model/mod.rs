@@ -151,6 +151,8 @@ pub struct Model {
     pub(crate) routes_bm: Vec<u32>,
     /// The clumps (see [`clumps`](self::clumps)).
     pub(crate) clumps: ClumpStore,
+    /// Force-controlled mesh walls.
+    pub(crate) mesh_servos: Vec<crate::servo::MeshServo>,
     pub(crate) pool: Option<Arc<rayon::ThreadPool>>,
     pub(crate) dt_limit: (f64, u64),
     /// Scratch: each contact's stiffness row for the time-step estimate (global contact order).
@@ -211,6 +213,7 @@ impl Model {
             mesh_loads: Vec::new(),
             routes_bm: Vec::new(),
             clumps: ClumpStore::default(),
+            mesh_servos: Vec::new(),
             stiff_rows: Vec::new(),
             stage_times: None,
             pool: None,
