@@ -46,7 +46,7 @@ use crate::history::HistoryItem;
 use crate::mesh::{MeshMotion, MeshWallSpec};
 use crate::model::{Model, Progress};
 use crate::params::SimParams;
-use crate::servo::Servo;
+use crate::servo::{MeshServo, Servo};
 use crate::wall::Wall;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -55,7 +55,12 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
-    /// Simulation parameters.
+    /// Start from a checkpoint (a `pavegrid run` stage file, a `pavegrid genesis`
+    /// `specimen.h5`, …) instead of an empty model; what the scenario lists is added to it.
+    #[serde(default)]
+    pub start: Option<Start>,
+    /// Simulation parameters (left out with `[start]`: the checkpoint's apply; a stage's
+    /// `simulation` replaces them).
     #[serde(default)]
     pub simulation: SimParams,
     /// Balls given one by one.
@@ -95,6 +100,15 @@ pub struct Scenario {
     /// Outputs.
     #[serde(default)]
     pub output: OutputSpec,
+}
+
+/// Where a run starts from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Start {
+    /// A checkpoint file, or a results file holding one (relative paths: to the scenario
+    /// file; `pavegrid run --start` overrides it).
+    pub checkpoint: PathBuf,
 }
 
 /// A simple-cubic lattice (see [`crate::generate::cubic_lattice`]).
@@ -257,6 +271,15 @@ pub struct Stage {
     /// Servos to remove (by wall name).
     #[serde(default)]
     pub remove_servos: Vec<String>,
+    /// Walls to remove (by name, with their contacts and servos), before the servos are set.
+    #[serde(default)]
+    pub remove_walls: Vec<String>,
+    /// Mesh servos to set (replacing those on the same meshes; see [`MeshServo`]).
+    #[serde(default)]
+    pub mesh_servos: Vec<MeshServo>,
+    /// Mesh servos to remove (by mesh name; the mesh keeps its last velocity).
+    #[serde(default)]
+    pub remove_mesh_servos: Vec<String>,
     /// Wall velocities to set.
     #[serde(default)]
     pub wall_velocities: Vec<WallVelocity>,
@@ -324,6 +347,11 @@ impl Scenario {
         })?;
         let mut s = Scenario::from_toml(&text, &path.display().to_string())?;
         let base = path.parent().unwrap_or(Path::new("."));
+        if let Some(st) = s.start.as_mut()
+            && st.checkpoint.is_relative()
+        {
+            st.checkpoint = base.join(&st.checkpoint);
+        }
         for f in s.ball_files.iter_mut() {
             if f.path.is_relative() {
                 f.path = base.join(&f.path);
@@ -341,7 +369,19 @@ impl Scenario {
 
     /// Builds the model (balls, walls, table, servos, histories), without running stages.
     pub fn build(&self) -> Result<Model> {
-        let mut m = Model::new(self.simulation.clone())?;
+        let mut m = match &self.start {
+            None => Model::new(self.simulation.clone())?,
+            Some(s) => {
+                if self.simulation != SimParams::default() {
+                    return Err(Error::invalid(
+                        "simulation",
+                        "given",
+                        "must be left out when the run starts from a checkpoint ([start]): its parameters apply; replace them in a stage's `simulation`",
+                    ));
+                }
+                Model::load(&s.checkpoint)?
+            }
+        };
         for v in &self.vessels {
             match v {
                 Vessel::Cuboid { lo, hi } => {
@@ -390,7 +430,7 @@ impl Scenario {
     /// Checks everything that can be checked before running: builds the model and validates the
     /// stages against it.
     pub fn validate(&self) -> Result<()> {
-        let m = self.build()?;
+        let mut m = self.build()?;
         for (k, st) in self.stages.iter().enumerate() {
             let at = format!("stages[{k}]");
             if st.name.is_empty()
@@ -417,6 +457,17 @@ impl Scenario {
             }
             for w in &st.remove_servos {
                 m.wall_index(w)?;
+            }
+            // Later stages see the walls as these removals leave them.
+            for w in &st.remove_walls {
+                m.remove_wall(w)?;
+            }
+            for (j, s) in st.mesh_servos.iter().enumerate() {
+                s.validate(&format!("{at}.mesh_servos[{j}]"))?;
+                m.mesh_index(&s.mesh)?;
+            }
+            for w in &st.remove_mesh_servos {
+                m.mesh_index(w)?;
             }
             for w in &st.wall_velocities {
                 m.wall_index(&w.wall)?;
@@ -523,6 +574,15 @@ pub fn run_stages(
         }
         for w in &st.remove_servos {
             model.remove_servo(w);
+        }
+        for w in &st.remove_walls {
+            model.remove_wall(w)?;
+        }
+        for w in &st.remove_mesh_servos {
+            model.remove_mesh_servo(w);
+        }
+        for s in &st.mesh_servos {
+            model.set_mesh_servo(s.clone())?;
         }
         for s in &st.servos {
             model.set_servo(s.clone())?;

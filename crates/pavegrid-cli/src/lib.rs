@@ -67,6 +67,10 @@ enum Command {
         /// Only check the scenario (parse, build, validate the stages) and exit.
         #[arg(long)]
         check: bool,
+        /// Start from this checkpoint (e.g. a `pavegrid genesis` specimen.h5), replacing the
+        /// scenario's `[start] checkpoint`.
+        #[arg(long)]
+        start: Option<PathBuf>,
     },
     /// Show what a pavegrid HDF5 file (results or checkpoint) holds.
     Info {
@@ -132,7 +136,8 @@ where
             out,
             threads,
             check,
-        } => run::run(&scenario, out, threads, check),
+            start,
+        } => run::run(&scenario, out, threads, check, start),
         Command::Info { file } => dem_core::checkpoint::describe(&file).map(|s| {
             print!("{s}");
             0

@@ -10,12 +10,16 @@ pub(crate) fn run(
     out: Option<PathBuf>,
     threads: Option<usize>,
     check: bool,
+    start: Option<PathBuf>,
 ) -> Result<i32> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
         path: path.to_path_buf(),
         source: e,
     })?;
-    let scenario = Scenario::from_file(path)?;
+    let mut scenario = Scenario::from_file(path)?;
+    if let Some(c) = start {
+        scenario.start = Some(dem_core::scenario::Start { checkpoint: c });
+    }
     scenario.validate()?;
     if check {
         println!("{}: ok ({} stages)", path.display(), scenario.stages.len());

@@ -360,3 +360,63 @@ fn the_plate_load_scenario_presses_a_mesh_plate_into_the_bed() {
     assert!(max_up > 10.0, "largest upward force {max_up} N");
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// Issue 11's plate-load test on a specimen: `pavegrid run --start specimen.h5` continues from
+/// a genesis specimen (`ag`), the stage removes the lid and seats the mesh plate with a servo,
+/// then drives it down at 10 mm/s; the plate carries the specimen's push throughout.
+#[test]
+fn the_plate_load_scenario_starts_from_a_genesis_specimen() {
+    let d = scratch("plate-specimen");
+    let gen_dir = d.join("gen");
+    let (code, _, err) = pavegrid(&[
+        "genesis",
+        "--preset",
+        "ag",
+        "--out",
+        gen_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let scenario = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/plate_load_specimen.toml"
+    );
+    let out = d.join("o");
+    let spec = gen_dir.join("specimen.h5");
+    let (code, _, err) = pavegrid(&[
+        "run",
+        scenario,
+        "--start",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // The lid is gone, the other five walls and the specimen's grains are there.
+    let m = dem_core::Model::load(&out.join("load.h5")).unwrap();
+    let names: Vec<&str> = m.walls().iter().map(|w| w.name.as_str()).collect();
+    assert_eq!(names, ["x_lo", "x_hi", "y_lo", "y_hi", "z_lo"]);
+    assert_eq!(m.group_ids("grain").unwrap().len(), 549);
+    assert!(m.mesh_servos().is_empty());
+    let hist = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let mut lines = hist.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (t, dz, fz) = (
+        col("time"),
+        col("mesh_displacement.plate.z"),
+        col("mesh_force.plate.z"),
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    // 8,000 cycles of `open` at one row per 200 cycles: the load stage is what follows.
+    let load = &rows[40..];
+    let (a, b) = (&load[0], load.last().unwrap());
+    let speed = (b[dz] - a[dz]) / (b[t] - a[t]);
+    assert!((speed + 0.01).abs() < 1e-3 * 0.01, "plate speed {speed}");
+    // Seated by the servo, then pressed: the specimen pushes back all the way.
+    assert!(a[fz] > 50.0, "seating force {}", a[fz]);
+    let min = load.iter().map(|r| r[fz]).fold(f64::INFINITY, f64::min);
+    assert!(min > 20.0, "smallest force during the load {min} N");
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -364,6 +364,22 @@ fn scenario_mesh_walls_are_built_and_bad_ones_named() {
             "mesh_walls[0].triangles[0]",
         ),
         (
+            format!("{base}\n[[stages]]\nname = \"s\"\ncycles = 1\nmesh_servos = [{{ mesh = \"lid\", axis = [0.0, 0.0, 0.0], target_force = 1.0 }}]\n"),
+            "stages[0].mesh_servos[0].axis",
+        ),
+        (
+            format!("{base}\n[[stages]]\nname = \"s\"\ncycles = 1\nremove_walls = [\"lid\"]\n"),
+            "wall",
+        ),
+        (
+            "[start]\ncheckpoint = \"/nonexistent/x.h5\"\n".to_string(),
+            "/nonexistent/x.h5",
+        ),
+        (
+            "[start]\ncheckpoint = \"x.h5\"\n[simulation]\ngravity = [0.0, 0.0, -9.81]\n".to_string(),
+            "must be left out when the run starts from a checkpoint",
+        ),
+        (
             format!("{base}\n[[stages]]\nname = \"s\"\ncycles = 1\nmesh_motions = [{{ mesh = \"lit\" }}]\n"),
             "unknown mesh wall `lit`",
         ),

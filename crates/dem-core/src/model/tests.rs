@@ -157,3 +157,39 @@ fn a_model_added_in_one_line_runs_everywhere() {
     );
     let _ = ids;
 }
+
+/// Removing a wall takes its contacts and servo with it; the other walls keep their order,
+/// their loads and (where it followed the removed wall) their area as it was.
+#[test]
+fn removing_a_wall_keeps_the_others_and_their_areas() {
+    let mut m = model();
+    m.set_contact_model(
+        "grain",
+        "wall",
+        ModelProps::Hill(HillProps::new(29e9, 0.15)),
+    )
+    .unwrap();
+    m.cycle(2000).unwrap();
+    m.set_servo(crate::Servo::new("z_hi", 1e3)).unwrap();
+    let names: Vec<String> = m.walls().iter().map(|w| w.name.clone()).collect();
+    let areas: Vec<f64> = (0..6).map(|k| m.wall_area(k)).collect();
+    let floor = m.wall_force(4);
+    let w = m.remove_wall("z_hi").unwrap();
+    assert_eq!(w.name, "z_hi");
+    assert!(m.servos().is_empty());
+    let left: Vec<String> = m.walls().iter().map(|w| w.name.clone()).collect();
+    assert_eq!(left, names[..5].to_vec());
+    for k in 0..5 {
+        assert_eq!(m.wall_area(k), areas[k], "{}", names[k]);
+    }
+    // The floor's contacts are the same ones: its load after priming is unchanged.
+    m.prepare().unwrap();
+    assert_eq!(m.wall_force(4), floor);
+    m.cycle(500).unwrap();
+    assert!(m.remove_wall("z_hi").is_err());
+    // Moving a side wall changes no area now that the lid is gone (its area was fixed).
+    m.set_wall_velocity("x_hi", [-0.01, 0.0, 0.0], 0.0).unwrap();
+    m.cycle(100).unwrap();
+    assert_eq!(m.wall_area(1), areas[1]);
+    assert!(m.wall_area(4) < areas[4]);
+}

@@ -24,6 +24,57 @@ impl Model {
         Ok(self.walls.len() - 1)
     }
 
+    /// Removes a wall by name, with its contacts and its servo; returns it. The other walls keep
+    /// their order (their indices above it shift down by one); a wall whose area followed the
+    /// removed one (a face of a cuboid vessel, a cylinder's lateral wall or platen) keeps the
+    /// area it has now.
+    pub fn remove_wall(&mut self, name: &str) -> Result<Wall> {
+        let w = self.wall_index(name)?;
+        let wu = w as u32;
+        for_each_contact_array!(self.contacts, |a, bb, L| {
+            if !bb {
+                let keep: Vec<bool> = a.keys.iter().map(|k| k.1 != wu).collect();
+                a.retain_index(|r| keep[r]);
+                // Keys are sorted by (ball, wall): shifting the walls above `w` down keeps them
+                // sorted.
+                for k in a.keys.iter_mut() {
+                    if k.1 > wu {
+                        k.1 -= 1;
+                    }
+                }
+            }
+        });
+        // Walls whose area follows the removed one keep the area they have now; the indices
+        // in the other rules shift.
+        let areas: Vec<f64> = (0..self.walls.len()).map(|k| self.wall_area(k)).collect();
+        for (k, other) in self.walls.iter_mut().enumerate() {
+            let refs: &mut [usize] = match &mut other.area {
+                AreaRule::Fixed { .. } => &mut [],
+                AreaRule::CuboidFace { others } => others,
+                AreaRule::CylinderLateral { platens } => platens,
+                AreaRule::CylinderPlaten { lateral } => std::slice::from_mut(lateral),
+            };
+            if refs.contains(&w) {
+                other.area = AreaRule::Fixed { area: areas[k] };
+            } else {
+                for r in refs.iter_mut() {
+                    if *r > w {
+                        *r -= 1;
+                    }
+                }
+            }
+        }
+        let wall = self.walls.remove(w);
+        if w < self.wall_loads.len() {
+            self.wall_loads.remove(w);
+        }
+        self.servos.retain(|s| s.wall != name);
+        self.after_contacts_changed();
+        self.changes.walls_changed();
+        self.changes.servos_changed();
+        Ok(wall)
+    }
+
     /// Adds the six walls of a polyaxial cuboid vessel (see [`crate::wall::cuboid_vessel`]).
     pub fn add_cuboid_vessel(&mut self, lo: [f64; 3], hi: [f64; 3]) -> Result<Vec<usize>> {
         let ws = crate::wall::cuboid_vessel(lo, hi, self.walls.len())?;
