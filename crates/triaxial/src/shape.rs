@@ -134,7 +134,6 @@ pub fn random_orientation(rng: &mut Rng) -> [f64; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::SpecimenSpec;
 
     #[test]
     fn the_ag_pair_is_a_unit_template_with_its_bounding_radius() {
@@ -164,24 +163,6 @@ mod tests {
         .template()
         .unwrap_err();
         assert!(e.to_string().contains("material.shape.pebbles[1]"), "{e}");
-        let mut s = SpecimenSpec::preset("ag").unwrap();
-        s.material.shape = GrainShape::Clump {
-            pebbles: vec![[0.0, f64::NAN, 0.0, 1.0]],
-        };
-        assert!(s.validate().is_err());
-    }
-
-    #[test]
-    fn a_clumped_material_reads_from_toml_and_spheres_stay_unwritten() {
-        let s = SpecimenSpec::preset("ag-clump").unwrap();
-        let t = s.to_toml_string().unwrap();
-        assert!(t.contains("type = \"clump\""), "{t}");
-        assert_eq!(SpecimenSpec::from_toml(&t, "x").unwrap(), s);
-        let plain = SpecimenSpec::preset("ag")
-            .unwrap()
-            .to_toml_string()
-            .unwrap();
-        assert!(!plain.contains("[material.shape]"), "{plain}");
     }
 
     #[test]

@@ -1023,6 +1023,29 @@ mod tests {
     }
 
     #[test]
+    fn a_clumped_material_reads_from_toml_and_spheres_stay_unwritten() {
+        let s = SpecimenSpec::preset("ag-clump").unwrap();
+        let t = s.to_toml_string().unwrap();
+        assert!(t.contains("type = \"clump\""), "{t}");
+        assert_eq!(SpecimenSpec::from_toml(&t, "x").unwrap(), s);
+        let plain = SpecimenSpec::preset("ag")
+            .unwrap()
+            .to_toml_string()
+            .unwrap();
+        assert!(!plain.contains("[material.shape]"), "{plain}");
+    }
+
+    #[test]
+    fn a_bad_clump_template_fails_validation() {
+        let mut s = SpecimenSpec::preset("ag").unwrap();
+        s.material.shape = crate::shape::GrainShape::Clump {
+            pebbles: vec![[0.0, f64::NAN, 0.0, 1.0]],
+        };
+        let e = s.validate().unwrap_err();
+        assert!(e.to_string().contains("material.shape.pebbles[0]"), "{e}");
+    }
+
+    #[test]
     fn every_preset_validates_and_round_trips() {
         for p in PRESETS {
             let s = SpecimenSpec::preset(p).unwrap();
