@@ -119,14 +119,18 @@
 //! - [ ] TOML scenarios and Python; genesis and gradations drawing templates scaled by
 //!   `scaled_to_diameter`; the clumped AG preset.
 //! - [ ] Density scaling of clumps (refused today).
-//! - [ ] Templates from a surface mesh (a documented filling method).
+//!
+//! Templates from a closed surface mesh: [`ClumpTemplate::from_mesh`], greedy filling with
+//! inscribed spheres (the method and its accuracy in [`fill`]).
 
 mod body;
+pub mod fill;
 mod mass;
 mod quadrature;
 mod template;
 
 pub use body::{ClumpBody, PointLoad, StepReport, sum_loads};
+pub use fill::{FillOptions, Filled};
 pub use template::{
     ClumpTemplate, DEFAULT_TOLERANCE, MassMethod, MassProperties, MassSource, Pebble,
 };
