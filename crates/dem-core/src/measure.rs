@@ -320,7 +320,7 @@ pub struct ContactTable {
     pub ball1: Vec<u64>,
     /// Id of the ball at end 2, or `None` for a wall contact.
     pub ball2: Vec<Option<u64>>,
-    /// Wall name for a wall contact.
+    /// Wall name for a wall contact (the mesh wall's name for a ball–mesh pair).
     pub wall: Vec<Option<String>>,
     /// Whether the contact carries force (the model's activity criterion).
     pub active: Vec<bool>,
@@ -337,7 +337,8 @@ pub struct ContactTable {
 }
 
 impl Model {
-    /// Every contact (all models, ball-ball then ball-wall), as columns.
+    /// Every contact (all models, ball-ball then ball-wall, then the ball–mesh pairs touching a
+    /// mesh wall, named in `wall`), as columns.
     #[allow(unused_assignments)] // the last array of `for_each_contact_array!` advances offsets nobody reads
     pub fn contact_table(&self) -> ContactTable {
         let b = &self.balls;
@@ -380,6 +381,28 @@ impl Model {
                 t.moment.push([mc.x, mc.y, mc.z]);
                 t.normal.push([n.x, n.y, n.z]);
                 t.gap.push(gap);
+            }
+            off += a.len();
+        });
+        // Ball–mesh pairs touching the mesh: one row each (the pair's summed force on the mesh;
+        // the normal and gap of its deepest contact), after every contact array's.
+        crate::for_each_mesh_array_ref!(self.mesh_contacts, |a, L| {
+            for (k, &(i, mi)) in a.keys.iter().enumerate() {
+                let slots = &a.slots[k];
+                let Some(deep) = slots.iter().min_by(|x, y| x.gap.total_cmp(&y.gap)) else {
+                    continue;
+                };
+                let o = &self.out[off + k];
+                t.model.push(L::NAME.to_string());
+                t.ball1.push(b.id[i as usize]);
+                t.ball2.push(None);
+                t.wall.push(Some(self.meshes[mi as usize].name.clone()));
+                t.active.push(slots.iter().any(|s| L::active(&s.state)));
+                t.bonded.push(false);
+                t.force.push([o.force.x, o.force.y, o.force.z]);
+                t.moment.push([0.0; 3]);
+                t.normal.push(deep.normal);
+                t.gap.push(deep.gap);
             }
             off += a.len();
         });

@@ -469,6 +469,23 @@ fn a_mesh_servo_presses_a_plate_to_its_target_force() {
     );
     assert!((m.wall_force(0).z.abs() - 5.0).abs() < 1e-6 * 5.0);
     assert!((m.balls().force[0].norm()).abs() < 1e-6 * 5.0);
+    // The contact table lists the ball's pair with the plate: its force on the plate, the
+    // normal from the ball towards the plate, the overlap.
+    let t = m.contact_table();
+    let k = t
+        .wall
+        .iter()
+        .position(|w| w.as_deref() == Some("plate"))
+        .expect("a plate row");
+    assert_eq!(t.ball2[k], None);
+    assert!(t.active[k] && t.gap[k] < 0.0);
+    assert!(
+        (t.force[k][2] - l.force.z).abs() < 1e-12,
+        "{:?}",
+        t.force[k]
+    );
+    assert!((t.normal[k][2] - 1.0).abs() < 1e-12, "{:?}", t.normal[k]);
+    assert_eq!(t.wall.len(), 2);
     // Removed, the plate keeps the servo's last velocity (here ~0: it had converged).
     let s = m.remove_mesh_servo("plate").unwrap();
     assert_eq!(s.target_force, 5.0);
