@@ -95,69 +95,102 @@ impl RandomCloud {
             }
         }
         let mut rng = Rng::new(self.seed);
-        let h = 2.0 * self.radius_max;
-        let dims: Vec<usize> = (0..3)
-            .map(|k| (((self.hi[k] - self.lo[k]) / h).ceil() as usize).max(1))
-            .collect();
-        let mut grid: Vec<Vec<u32>> = vec![Vec::new(); dims[0] * dims[1] * dims[2]];
-        let cell = |p: &[f64; 3]| -> [usize; 3] {
-            let mut c = [0usize; 3];
-            for k in 0..3 {
-                c[k] = (((p[k] - self.lo[k]) / h) as usize).min(dims[k] - 1);
-            }
-            c
-        };
-        let mut out: Vec<BallSpec> = Vec::with_capacity(self.count);
-        for n in 0..self.count {
-            let r = rng.uniform(self.radius_min, self.radius_max);
-            let mut placed = false;
-            for _ in 0..self.max_attempts {
-                let p = [
-                    rng.uniform(self.lo[0] + r, self.hi[0] - r),
-                    rng.uniform(self.lo[1] + r, self.hi[1] - r),
-                    rng.uniform(self.lo[2] + r, self.hi[2] - r),
-                ];
-                let c = cell(&p);
-                let mut ok = true;
-                'scan: for dx in -1i64..=1 {
-                    for dy in -1i64..=1 {
-                        for dz in -1i64..=1 {
-                            let q = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
-                            if q.iter().zip(&dims).any(|(&a, &d)| a < 0 || a >= d as i64) {
-                                continue;
-                            }
-                            let idx =
-                                (q[2] as usize * dims[1] + q[1] as usize) * dims[0] + q[0] as usize;
-                            for &o in &grid[idx] {
-                                let b = &out[o as usize];
-                                let d2: f64 = (0..3).map(|k| (b.position[k] - p[k]).powi(2)).sum();
-                                if d2 < (b.radius + r).powi(2) {
-                                    ok = false;
-                                    break 'scan;
-                                }
+        let (rmin, rmax) = (self.radius_min, self.radius_max);
+        let placed = place_without_overlap(
+            &mut rng,
+            self.count,
+            self.radius_max,
+            self.lo,
+            self.hi,
+            self.max_attempts,
+            |rng| rng.uniform(rmin, rmax),
+        )
+        .map_err(|n| {
+            Error::invalid(
+                "cloud.count",
+                self.count,
+                format!(
+                    "only {n} balls fit without overlap after {} attempts; use a bigger box or fewer balls",
+                    self.max_attempts
+                ),
+            )
+        })?;
+        Ok(placed
+            .into_iter()
+            .map(|(p, r)| BallSpec::new(p, r, self.density).group(&self.group))
+            .collect())
+    }
+}
+
+/// Random sequential addition of `count` spheres without overlap, each wholly inside the box
+/// `lo`..`hi`: for each sphere a radius from `radius` (at most `r_max`), then up to
+/// `max_attempts` uniform centres until one overlaps no sphere placed before. Returns the centres
+/// and radii, or how many were placed when one could not be. The box must be wider than
+/// `2 r_max` on every axis (the callers check, naming their fields).
+pub(crate) fn place_without_overlap(
+    rng: &mut Rng,
+    count: usize,
+    r_max: f64,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    max_attempts: u32,
+    mut radius: impl FnMut(&mut Rng) -> f64,
+) -> std::result::Result<Vec<([f64; 3], f64)>, usize> {
+    let h = 2.0 * r_max;
+    let dims: Vec<usize> = (0..3)
+        .map(|k| (((hi[k] - lo[k]) / h).ceil() as usize).max(1))
+        .collect();
+    let mut grid: Vec<Vec<u32>> = vec![Vec::new(); dims[0] * dims[1] * dims[2]];
+    let cell = |p: &[f64; 3]| -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for k in 0..3 {
+            c[k] = (((p[k] - lo[k]) / h) as usize).min(dims[k] - 1);
+        }
+        c
+    };
+    let mut out: Vec<([f64; 3], f64)> = Vec::with_capacity(count);
+    for n in 0..count {
+        let r = radius(rng);
+        let mut placed = false;
+        for _ in 0..max_attempts {
+            let p = [
+                rng.uniform(lo[0] + r, hi[0] - r),
+                rng.uniform(lo[1] + r, hi[1] - r),
+                rng.uniform(lo[2] + r, hi[2] - r),
+            ];
+            let c = cell(&p);
+            let mut ok = true;
+            'scan: for dx in -1i64..=1 {
+                for dy in -1i64..=1 {
+                    for dz in -1i64..=1 {
+                        let q = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
+                        if q.iter().zip(&dims).any(|(&a, &d)| a < 0 || a >= d as i64) {
+                            continue;
+                        }
+                        let idx =
+                            (q[2] as usize * dims[1] + q[1] as usize) * dims[0] + q[0] as usize;
+                        for &o in &grid[idx] {
+                            let (bp, br) = &out[o as usize];
+                            let d2: f64 = (0..3).map(|k| (bp[k] - p[k]).powi(2)).sum();
+                            if d2 < (br + r).powi(2) {
+                                ok = false;
+                                break 'scan;
                             }
                         }
                     }
                 }
-                if ok {
-                    let idx = (c[2] * dims[1] + c[1]) * dims[0] + c[0];
-                    grid[idx].push(out.len() as u32);
-                    out.push(BallSpec::new(p, r, self.density).group(&self.group));
-                    placed = true;
-                    break;
-                }
             }
-            if !placed {
-                return Err(Error::invalid(
-                    "cloud.count",
-                    self.count,
-                    format!(
-                        "only {n} balls fit without overlap after {} attempts; use a bigger box or fewer balls",
-                        self.max_attempts
-                    ),
-                ));
+            if ok {
+                let idx = (c[2] * dims[1] + c[1]) * dims[0] + c[0];
+                grid[idx].push(out.len() as u32);
+                out.push((p, r));
+                placed = true;
+                break;
             }
         }
-        Ok(out)
+        if !placed {
+            return Err(n);
+        }
     }
+    Ok(out)
 }

@@ -1,6 +1,7 @@
-//! Scenarios: a whole run described in TOML (bodies from generators or a file, walls, vessels,
-//! contact models, servos, histories, stages of cycles with stop criteria, outputs), built from
-//! the same serde structs the Rust API takes. Unknown keys are errors that name the key.
+//! Scenarios: a whole run described in TOML (bodies from generators or a file, clumps, walls,
+//! vessels, contact models, servos, histories, stages of cycles with stop criteria, outputs),
+//! built from the same serde structs the Rust API takes. Unknown keys are errors that name the
+//! key.
 //!
 //! ```toml
 //! [simulation]
@@ -37,8 +38,34 @@
 //! cycles = 40000
 //! stop_when = { kinetic_energy_below = 1e-12 }
 //! ```
+//!
+//! Clumps (rigid grains of overlapping pebbles) come from named templates, placed one by one or
+//! as a random cloud (every key: [`crate::clump::spec`]; a whole run: `scenarios/clumps.toml`):
+//!
+//! ```toml
+//! [[clump_templates]]
+//! name = "pair"
+//! pebbles = [[-0.6, 0.0, 0.0, 1.0], [0.6, 0.0, 0.0, 1.0]]   # x, y, z, r
+//! diameter = 8e-3                                         # volume-equivalent (m)
+//!
+//! [[clumps]]
+//! template = "pair"
+//! origin = [0.025, 0.025, 0.04]
+//! orientation = [0.924, 0.0, 0.383, 0.0]                  # w, x, y, z
+//! density = 2650.0
+//! group = "grain"
+//!
+//! [[clump_clouds]]
+//! template = "pair"
+//! count = 20
+//! lo = [0.0, 0.0, 0.0]
+//! hi = [0.05, 0.05, 0.03]
+//! density = 2650.0
+//! group = "grain"
+//! ```
 
 use crate::body::{BallSpec, Fixity};
+use crate::clump::spec::{ClumpCloud, ClumpPlacement, ClumpTemplateSpec};
 use crate::contact_model::Assignment;
 use crate::error::{Error, Result};
 use crate::generate::RandomCloud;
@@ -76,6 +103,16 @@ pub struct Scenario {
     /// allowed; relative paths are relative to the scenario file).
     #[serde(default)]
     pub ball_files: Vec<BallFile>,
+    /// Clump templates, referenced by name from `clumps` and `clump_clouds` (see
+    /// [`crate::clump::spec`]).
+    #[serde(default)]
+    pub clump_templates: Vec<ClumpTemplateSpec>,
+    /// Clumps given one by one.
+    #[serde(default)]
+    pub clumps: Vec<ClumpPlacement>,
+    /// Clumps of one template at random positions and orientations in a box.
+    #[serde(default)]
+    pub clump_clouds: Vec<ClumpCloud>,
     /// Walls.
     #[serde(default)]
     pub walls: Vec<Wall>,
@@ -415,6 +452,12 @@ impl Scenario {
         for f in &self.ball_files {
             m.add_balls(&read_ball_csv(f)?)?;
         }
+        crate::clump::spec::add_scenario_clumps(
+            &mut m,
+            &self.clump_templates,
+            &self.clumps,
+            &self.clump_clouds,
+        )?;
         for a in &self.contact_models {
             m.set_contact_model(&a.between[0], &a.between[1], a.props.clone())?;
         }

@@ -115,9 +115,13 @@
 //! 8 threads and across a restart with no contact inside a clump, the time step, the editing
 //! rules.
 //!
+//! In scenario files: `[[clump_templates]]`, `[[clumps]]` and `[[clump_clouds]]` ([`spec`];
+//! the shipped example `scenarios/clumps.toml` settles 41 clumps in a box, tested through the
+//! CLI).
+//!
 //! What remains:
-//! - [ ] TOML scenarios and Python; genesis and gradations drawing templates scaled by
-//!   `scaled_to_diameter`; the clumped AG preset.
+//! - [ ] Python; genesis and gradations drawing templates scaled by `scaled_to_diameter`; the
+//!   clumped AG preset.
 //! - [ ] Density scaling of clumps (refused today).
 //!
 //! Templates from a closed surface mesh: [`ClumpTemplate::from_mesh`], greedy filling with
@@ -127,6 +131,7 @@ mod body;
 pub mod fill;
 mod mass;
 mod quadrature;
+pub mod spec;
 mod template;
 
 pub use body::{ClumpBody, PointLoad, StepReport, sum_loads};
@@ -137,5 +142,7 @@ pub use template::{
 
 #[cfg(test)]
 mod model_tests;
+#[cfg(test)]
+mod spec_tests;
 #[cfg(test)]
 mod tests;
