@@ -1,6 +1,6 @@
 """pavegrid: geogrid-reinforced pavement design, from DEM grains to pavement life.
 
-The discrete-element engine is :class:`Model` (balls, walls and vessels, contact models, servos,
+The discrete-element engine is :class:`Model` (balls, clumps, walls and vessels, contact models, servos,
 measurement, checkpoints); it wraps the Rust crate ``dem-core`` and takes and returns numpy
 arrays. Units are SI throughout (m, kg, s, N, Pa, rad).
 
@@ -39,6 +39,7 @@ from pavegrid._core import (
     UnstableError,
     __version__,
     cli_main,
+    clump_template_mass,
 )
 
 __all__ = [
@@ -52,6 +53,7 @@ __all__ = [
     "UnstableError",
     "__version__",
     "cli_main",
+    "clump_template_mass",
     "errors",
     "geogrid",
     "lea",

@@ -27,6 +27,7 @@ __all__ = [
     "UnstableError",
     "__version__",
     "cli_main",
+    "clump_template_mass",
     "geogrid_asm",
     "geogrid_build",
     "geogrid_memo_targets",
@@ -311,6 +312,92 @@ class Model:
     def groups(self) -> npt.NDArray[np.str_]:
         """Group name of each ball, shape (n,)."""
 
+    # clumps
+    def add_clump(
+        self,
+        pebbles: npt.ArrayLike,
+        density: float,
+        origin: _Vec3,
+        orientation: npt.ArrayLike | None = (1.0, 0.0, 0.0, 0.0),
+        group: str = "ball",
+        velocity: _Vec3 | None = None,
+        spin: _Vec3 | None = None,
+        diameter: float | None = None,
+        *,
+        mass_method: Literal["auto", "cap_quadrature", "ray_quadrature"] = "auto",
+        tolerance: float | None = None,
+    ) -> int:
+        """Add a clump, a rigid grain of overlapping spheres ("pebbles"); return its id.
+
+        Parameters
+        ----------
+        pebbles : array_like, shape (n, 4)
+            x, y, z, r of each pebble in the template's axes (m); the mass and inertia are those
+            of their union (see :func:`clump_template_mass`).
+        density : float
+            Density (kg/m³), > 0.
+        origin : array_like, shape (3,)
+            Where the template's origin goes (m).
+        orientation : array_like, shape (4,)
+            Rotation of the template axes, quaternion (w, x, y, z), normalised.
+        group : str
+            Group of the pebbles (the assignment table's name).
+        velocity, spin : array_like, shape (3,), optional
+            Velocity of the centre of mass (m/s) and angular velocity (rad/s).
+        diameter : float, optional
+            Scale the template to this volume-equivalent diameter (m).
+        mass_method, tolerance
+            As :func:`clump_template_mass`.
+
+        The pebbles become balls of ``group`` (:meth:`clump_pebbles`) moved by their clump:
+        setting a pebble's velocity, spin, position or fixity, or deleting it, raises
+        :class:`ConfigError` (use the clump's setters).
+        """
+    def add_clumps(
+        self,
+        pebbles: npt.ArrayLike,
+        density: float,
+        origins: npt.ArrayLike,
+        orientations: npt.ArrayLike | None = None,
+        group: str = "ball",
+        velocities: npt.ArrayLike | None = None,
+        spins: npt.ArrayLike | None = None,
+        diameter: float | None = None,
+        *,
+        mass_method: Literal["auto", "cap_quadrature", "ray_quadrature"] = "auto",
+        tolerance: float | None = None,
+    ) -> npt.NDArray[np.uint64]:
+        """Add clumps of one template (built once) at ``origins`` (m, 3); return their ids.
+
+        ``orientations`` (4,) or (m, 4), ``velocities`` and ``spins`` (3,) or (m, 3); the rest as
+        :meth:`add_clump`. All-or-nothing: on error none is added.
+        """
+    def delete_clumps(self, ids: _Ids) -> None:
+        """Delete clumps with their pebbles and the pebbles' contacts."""
+    @property
+    def clump_count(self) -> int:
+        """Number of clumps."""
+    def clump_ids(self) -> npt.NDArray[np.uint64]:
+        """Clump ids, ascending (the order they were added in)."""
+    def clump_pebbles(self, id: int) -> npt.NDArray[np.uint64]:
+        """The ball ids of a clump's pebbles, in the template's order."""
+    def clump_of_ball(self, ball: int) -> int | None:
+        """The id of the clump ``ball`` is a pebble of, or ``None``."""
+    def clump_state(self, id: int) -> dict[str, Any]:
+        """A clump's state: ``position`` (centre of mass, m), ``velocity`` (m/s), ``orientation``
+        (principal frame to global axes, (w, x, y, z)), ``spin`` (rad/s), ``angular_momentum``
+        (kg·m²/s), ``mass`` (kg), ``principal_inertia`` (kg·m², ascending), ``kinetic_energy`` (J).
+
+        The orientation is the placed one times the template's ``principal_axes``
+        (:func:`clump_template_mass`).
+        """
+    def set_clump_velocity(self, ids: _Ids, v: npt.ArrayLike) -> None:
+        """Set clump velocities (m/s, centre of mass): ``v`` of shape (3,) for all, or (n, 3)."""
+    def set_clump_spin(self, ids: _Ids, w: npt.ArrayLike) -> None:
+        """Set clump angular velocities (rad/s): ``w`` of shape (3,) for all, or (n, 3)."""
+    def set_clump_fixity(self, ids: _Ids, translation: _Bool3 = True, rotation: _Bool3 = True) -> None:
+        """Set which velocity components of clumps are imposed (global axes; as :meth:`set_fixity`)."""
+
     # walls
     def add_plane(self, name: str, point: _Vec3, normal: _Vec3, group: str = "wall") -> None:
         """Add an infinite plane wall through ``point`` with ``normal`` pointing towards the balls."""
@@ -458,6 +545,26 @@ class Model:
 
 def cli_main(argv: list[str]) -> int:
     """Run the ``pavegrid`` command line (``argv[0]`` is the program name); return its exit status."""
+
+def clump_template_mass(
+    pebbles: npt.ArrayLike,
+    diameter: float | None = None,
+    mass_method: Literal["auto", "cap_quadrature", "ray_quadrature"] = "auto",
+    tolerance: float | None = None,
+) -> dict[str, Any]:
+    """Mass properties of the union of the pebbles (n, 4) (x, y, z, r, m), per unit density.
+
+    ``diameter`` scales the template to that volume-equivalent diameter (m) first.
+    ``mass_method``: ``"auto"`` (closed form for one or two pebbles, closed form plus a cap-overlap
+    quadrature otherwise), ``"cap_quadrature"`` or ``"ray_quadrature"`` (the purely numerical
+    check); ``tolerance``: the quadratures' relative tolerance in [1e-14, 1e-2] (default 1e-10).
+
+    Returns ``volume`` (m³), ``centroid`` (m, (3,)), ``inertia_per_density`` (about the centroid,
+    m⁵, (3, 3)), ``principal_moments`` (m⁵, ascending), ``principal_axes`` (principal frame to
+    template axes, (w, x, y, z)), ``equivalent_diameter`` (m), ``bounding_radius`` (m, about the
+    centroid), ``pebbles`` (the table used, scaled, (n, 4)), ``source`` and ``error_estimate``
+    (m⁵).
+    """
 
 # ------------------------------------------------------------------------------------------------ lea
 # Layered elastic analysis (the Rust crate ``lea``), wrapped by ``pavegrid.lea``. Plain data in, SI units:

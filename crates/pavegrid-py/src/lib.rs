@@ -9,6 +9,7 @@
 //! The Python-facing API is documented in `py/pavegrid/_core.pyi`; behaviour is tested from
 //! `py/tests` against the installed wheel.
 
+mod clump;
 mod convert;
 mod error;
 mod exceptions;
@@ -42,6 +43,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     exceptions::register(m)?;
     m.add_class::<model::PyModel>()?;
     m.add_function(wrap_pyfunction!(cli_main, m)?)?;
+    clump::register(m)?;
     lea::register(m)?;
     geogrid::register(m)?;
     triaxial::register(m)?;

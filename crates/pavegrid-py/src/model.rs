@@ -1,6 +1,7 @@
 //! `pavegrid.Model`: a thin wrapper of [`dem_core::Model`]. It converts and validates shapes,
 //! releases the GIL around long calls and maps errors; all physics stays in dem-core.
 
+use crate::clump;
 use crate::convert::{
     Axes, array_n3, array1, floats_each, from_map, id_pairs, index_triples, kwargs_map, str_array,
     to_py, vec2, vec3, vec3_each, vec3s,
@@ -70,14 +71,16 @@ impl PyModel {
             .collect()
     }
 
-    fn each_id(
+    /// Calls `f(model, k, id)` for each id, after checking every id with `check` so that a bad one
+    /// changes nothing.
+    fn each_checked(
         &mut self,
         ids: &[u64],
+        check: fn(&Model, u64) -> dem_core::Result<usize>,
         mut f: impl FnMut(&mut Model, usize, u64) -> dem_core::Result<()>,
     ) -> PyResult<()> {
-        // Check every id first so a bad one changes nothing.
         for &id in ids {
-            self.inner.index_of(id).py()?;
+            check(&self.inner, id).py()?;
         }
         core(|| {
             for (k, &id) in ids.iter().enumerate() {
@@ -85,6 +88,24 @@ impl PyModel {
             }
             Ok(())
         })
+    }
+
+    /// [`PyModel::each_checked`] over ball ids.
+    fn each_id(
+        &mut self,
+        ids: &[u64],
+        f: impl FnMut(&mut Model, usize, u64) -> dem_core::Result<()>,
+    ) -> PyResult<()> {
+        self.each_checked(ids, Model::index_of, f)
+    }
+
+    /// [`PyModel::each_checked`] over clump ids.
+    fn each_clump(
+        &mut self,
+        ids: &[u64],
+        f: impl FnMut(&mut Model, usize, u64) -> dem_core::Result<()>,
+    ) -> PyResult<()> {
+        self.each_checked(ids, Model::clump_index, f)
     }
 }
 
@@ -357,6 +378,145 @@ impl PyModel {
                 .map(|i| names[g[i] as usize].clone())
                 .collect(),
         )
+    }
+
+    // ------------------------------------------------------------------------------ clumps
+
+    /// Adds one clump, a rigid grain of overlapping spheres ("pebbles"); returns its id.
+    ///
+    /// ``pebbles`` is an ``(n, 4)`` array-like of x, y, z, r in the template's axes (m); the mass
+    /// and inertia are those of their union (see :func:`clump_template_mass`, which takes the
+    /// same ``diameter``, ``mass_method`` and ``tolerance``). ``diameter`` (m) scales the
+    /// template to that volume-equivalent diameter. The template's origin goes to ``origin``
+    /// (m), turned by ``orientation`` (quaternion (w, x, y, z), normalised); it starts with
+    /// ``velocity`` (m/s, of the centre of mass) and ``spin`` (rad/s, global axes). The pebbles
+    /// become balls of ``group`` (see :meth:`clump_pebbles`) that move with their clump: setting
+    /// a pebble's velocity, spin, position or fixity, or deleting it, is an error (use the
+    /// clump's setters).
+    #[pyo3(signature = (pebbles, density, origin, orientation = None, group = "ball", velocity = None, spin = None, diameter = None, *, mass_method = "auto", tolerance = None), text_signature = "($self, pebbles, density, origin, orientation=(1.0, 0.0, 0.0, 0.0), group=\"ball\", velocity=None, spin=None, diameter=None, *, mass_method=\"auto\", tolerance=None)")]
+    #[allow(clippy::too_many_arguments)]
+    fn add_clump(
+        &mut self,
+        pebbles: &Bound<'_, PyAny>,
+        density: f64,
+        origin: &Bound<'_, PyAny>,
+        orientation: Option<&Bound<'_, PyAny>>,
+        group: &str,
+        velocity: Option<&Bound<'_, PyAny>>,
+        spin: Option<&Bound<'_, PyAny>>,
+        diameter: Option<f64>,
+        mass_method: &str,
+        tolerance: Option<f64>,
+    ) -> PyResult<u64> {
+        let t = clump::template(pebbles, diameter, mass_method, tolerance)?;
+        let at = clump::Placement {
+            origins: origin,
+            orientations: orientation,
+            velocities: velocity,
+            spins: spin,
+            one: true,
+        };
+        let specs = clump::specs(t, density, group, at)?;
+        core(|| self.inner.add_clump(&specs[0]).map_err(clump::one_clump))
+    }
+
+    /// Adds clumps of one template (built once; arguments as :meth:`add_clump`) at ``origins``
+    /// ``(m, 3)``; ``orientations`` ``(4,)`` or ``(m, 4)``, ``velocities`` and ``spins`` ``(3,)``
+    /// or ``(m, 3)``. Returns the clump ids (``uint64``). All-or-nothing: on error none is added.
+    #[pyo3(signature = (pebbles, density, origins, orientations = None, group = "ball", velocities = None, spins = None, diameter = None, *, mass_method = "auto", tolerance = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn add_clumps<'py>(
+        &mut self,
+        py: Python<'py>,
+        pebbles: &Bound<'py, PyAny>,
+        density: f64,
+        origins: &Bound<'py, PyAny>,
+        orientations: Option<&Bound<'py, PyAny>>,
+        group: &str,
+        velocities: Option<&Bound<'py, PyAny>>,
+        spins: Option<&Bound<'py, PyAny>>,
+        diameter: Option<f64>,
+        mass_method: &str,
+        tolerance: Option<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<u64>>> {
+        let t = clump::template(pebbles, diameter, mass_method, tolerance)?;
+        let at = clump::Placement {
+            origins,
+            orientations,
+            velocities,
+            spins,
+            one: false,
+        };
+        let specs = clump::specs(t, density, group, at)?;
+        Ok(array1(py, core(|| self.inner.add_clumps(&specs))?))
+    }
+
+    /// Deletes clumps (an id or a sequence of ids) with their pebbles and the pebbles' contacts.
+    fn delete_clumps(&mut self, ids: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = crate::convert::ids(ids, "ids")?;
+        core(|| self.inner.delete_clumps(&v))
+    }
+
+    /// Number of clumps.
+    #[getter]
+    fn clump_count(&self) -> usize {
+        self.inner.clump_count()
+    }
+
+    /// Clump ids (``uint64``), ascending (the order they were added in).
+    fn clump_ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
+        array1(py, self.inner.clump_ids().to_vec())
+    }
+
+    /// The ball ids of a clump's pebbles (``uint64``), in the template's order.
+    fn clump_pebbles<'py>(&self, py: Python<'py>, id: u64) -> PyResult<Bound<'py, PyArray1<u64>>> {
+        Ok(array1(py, core(|| self.inner.clump_pebbles(id))?.to_vec()))
+    }
+
+    /// The id of the clump ball ``ball`` is a pebble of, or ``None``.
+    fn clump_of_ball(&self, ball: u64) -> PyResult<Option<u64>> {
+        core(|| self.inner.clump_of_ball(ball))
+    }
+
+    /// A clump's state, as a dict: ``position`` (centre of mass, m), ``velocity`` (m/s), ``spin``
+    /// (rad/s) and ``angular_momentum`` (kg·m²/s, about the centre of mass) in global axes
+    /// (velocity, spin and angular momentum at the half step, as the balls'); ``orientation``,
+    /// the rotation from the principal frame to the global axes as a quaternion (w, x, y, z)
+    /// (the placed orientation times the template's ``principal_axes``, see
+    /// :func:`clump_template_mass`); ``mass`` (kg), ``principal_inertia`` (kg·m², ascending) and
+    /// ``kinetic_energy`` (J, translation and rotation).
+    fn clump_state<'py>(&self, py: Python<'py>, id: u64) -> PyResult<Bound<'py, PyDict>> {
+        clump::state(py, core(|| self.inner.clump(id))?)
+    }
+
+    /// Sets clump velocities (m/s, of the centre of mass): ``v`` of shape ``(3,)`` for all, or
+    /// ``(n, 3)``; the pebbles follow.
+    fn set_clump_velocity(&mut self, ids: &Bound<'_, PyAny>, v: &Bound<'_, PyAny>) -> PyResult<()> {
+        let ids = crate::convert::ids(ids, "ids")?;
+        let v = vec3_each(v, "v", ids.len())?;
+        self.each_clump(&ids, |m, k, id| m.set_clump_velocity(id, v[k]))
+    }
+
+    /// Sets clump angular velocities (rad/s, global axes): ``w`` of shape ``(3,)`` for all, or
+    /// ``(n, 3)``; the angular momentum follows at the current orientation.
+    fn set_clump_spin(&mut self, ids: &Bound<'_, PyAny>, w: &Bound<'_, PyAny>) -> PyResult<()> {
+        let ids = crate::convert::ids(ids, "ids")?;
+        let w = vec3_each(w, "w", ids.len())?;
+        self.each_clump(&ids, |m, k, id| m.set_clump_spin(id, w[k]))
+    }
+
+    /// Sets which velocity components of clumps are imposed rather than integrated (global
+    /// axes; as :meth:`set_fixity` for balls).
+    #[pyo3(signature = (ids, translation = Axes::ALL, rotation = Axes::ALL), text_signature = "($self, ids, translation=True, rotation=True)")]
+    fn set_clump_fixity(
+        &mut self,
+        ids: &Bound<'_, PyAny>,
+        translation: Axes,
+        rotation: Axes,
+    ) -> PyResult<()> {
+        let fix = Fixity::new(translation.0, rotation.0);
+        let ids = crate::convert::ids(ids, "ids")?;
+        self.each_clump(&ids, |m, _, id| m.set_clump_fixity(id, fix))
     }
 
     // ------------------------------------------------------------------------------ walls

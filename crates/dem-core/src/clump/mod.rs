@@ -117,11 +117,14 @@
 //!
 //! In scenario files: `[[clump_templates]]`, `[[clumps]]` and `[[clump_clouds]]` ([`spec`];
 //! the shipped example `scenarios/clumps.toml` settles 41 clumps in a box, tested through the
-//! CLI).
+//! CLI). From Python: `Model.add_clump(s)`, `clump_state`, the clump setters and
+//! `pavegrid.clump_template_mass` (templates through [`spec::template_from_rows`]; tested in
+//! `py/tests/test_clumps.py`).
 //!
 //! What remains:
-//! - [ ] Python; genesis and gradations drawing templates scaled by `scaled_to_diameter`; the
-//!   clumped AG preset.
+//! - [ ] Genesis and gradations drawing templates scaled by `scaled_to_diameter`; the clumped AG
+//!   preset.
+//! - [ ] History items for clumps (a clump's position, velocity, spin by id).
 //! - [ ] Density scaling of clumps (refused today).
 //!
 //! Templates from a closed surface mesh: [`ClumpTemplate::from_mesh`], greedy filling with
