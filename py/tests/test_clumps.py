@@ -204,7 +204,12 @@ def test_a_checkpoint_keeps_the_clumps_and_continues_bitwise(tmp_path):
         ({"group": ""}, "group", "non-empty"),
         ({"diameter": 0.0}, "diameter", r"= 0: must be finite and > 0"),
         ({"mass_method": "exact"}, "mass_method", '"auto", "cap_quadrature" or "ray_quadrature"'),
-        ({"mass_method": "ray_quadrature", "tolerance": 0.5}, "mass_method.tolerance", r"\[1e-14, 1e-2\]"),
+        (
+            {"mass_method": "ray_quadrature", "tolerance": 0.5},
+            "tolerance",
+            r"= 0.5: must be in \[1e-14, 1e-2\]",
+        ),
+        ({"tolerance": 0.0}, "tolerance", r"= 0: must be in \[1e-14, 1e-2\]"),
     ],
 )
 def test_bad_clump_input_names_the_field(kwargs, field, match):

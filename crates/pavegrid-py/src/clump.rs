@@ -47,7 +47,7 @@ fn quaternions(obj: &Bound<'_, PyAny>, name: &str, n: usize) -> PyResult<Vec<[f6
 
 /// A template from a pebble table `(n, 4)` (x, y, z, r in template axes, m), scaled to the
 /// volume-equivalent `diameter` when given. Errors name `pebbles[k].radius`, `diameter`,
-/// `mass_method`, `mass_method.tolerance`.
+/// `mass_method`, `tolerance`.
 pub(crate) fn template(
     pebbles: &Bound<'_, PyAny>,
     diameter: Option<f64>,

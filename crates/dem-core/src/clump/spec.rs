@@ -108,7 +108,7 @@ pub(crate) fn under(at: &str) -> impl Fn(Error) -> Error + '_ {
 
 /// A template from rows `[x, y, z, r]` (template axes, m), optionally scaled to the
 /// volume-equivalent `diameter` (m). Errors name `at.pebbles[k].radius`, `at.diameter`,
-/// `at.mass_method.tolerance` (`at` may be empty).
+/// `at.tolerance` (`at` may be empty).
 pub fn template_from_rows(
     pebbles: &[[f64; 4]],
     diameter: Option<f64>,
@@ -122,6 +122,16 @@ pub fn template_from_rows(
     };
     if let Some(d) = diameter {
         check_positive(&field("diameter"), d)?;
+    }
+    // Checked here, not only where a quadrature uses it: one or two pebbles never do.
+    if let Some(t) = tolerance
+        && !(t.is_finite() && (1e-14..=1e-2).contains(&t))
+    {
+        return Err(Error::invalid(
+            field("tolerance"),
+            t,
+            "must be in [1e-14, 1e-2]",
+        ));
     }
     let rows = pebbles
         .iter()

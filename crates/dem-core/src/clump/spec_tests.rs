@@ -166,7 +166,12 @@ fn bad_scenario_clumps_name_the_field() {
         ),
         (
             "[[clump_templates]]\nname = \"a\"\npebbles = [[0.0, 0.0, 0.0, 1.0]]\nmass_method = \"ray_quadrature\"\ntolerance = 0.5\n".into(),
-            "clump_templates[0].mass_method.tolerance = 0.5: must be in [1e-14, 1e-2]".into(),
+            "clump_templates[0].tolerance = 0.5: must be in [1e-14, 1e-2]".into(),
+        ),
+        (
+            // Two pebbles are closed form under "auto", but a bad tolerance is still named.
+            "[[clump_templates]]\nname = \"a\"\npebbles = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0]]\ntolerance = -1.0\n".into(),
+            "clump_templates[0].tolerance = -1: must be in [1e-14, 1e-2]".into(),
         ),
         (
             "[[clump_templates]]\nname = \"a\"\npebbles = [[0.0, 0.0, 0.0, 1.0]]\nmass_method = \"exact\"\n".into(),
