@@ -418,6 +418,8 @@ fn the_plate_load_scenario_starts_from_a_genesis_specimen() {
     assert!(a[fz] > 50.0, "seating force {}", a[fz]);
     let min = load.iter().map(|r| r[fz]).fold(f64::INFINITY, f64::min);
     assert!(min > 20.0, "smallest force during the load {min} N");
+    std::fs::remove_dir_all(&d).ok();
+}
 
 /// Issue 11's clumps in a scenario: the shipped example (two clouds of two- and three-pebble
 /// clumps and one placed by hand, 41 in all) runs, settles and writes its files. The settled bed

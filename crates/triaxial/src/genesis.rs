@@ -551,7 +551,7 @@ fn place_cloud(
             None => out.push(BallSpec::new(c, r, spec.material.density).group(GRAIN_GROUP)),
             Some(t) => {
                 let template = t.at(d)?;
-                let q = crate::shape::random_orientation(rng);
+                let q = rng.rotation();
                 // The template's origin such that its centre of mass lands at `c`.
                 let rot = UnitQuaternion::new_normalize(Quaternion::new(q[0], q[1], q[2], q[3]));
                 let x = rot.transform_vector(&template.mass_properties().centroid);

@@ -4,14 +4,13 @@
 //! grain is the template scaled to its diameter **by volume-equivalent diameter** (the union of
 //! the pebbles has the volume of the sphere of that diameter), so the solid volume, the cloud
 //! porosity and the gradation by mass are the spherical material's. Each grain gets a uniformly
-//! random orientation (Shoemake's method, drawn from the packing's generator) and is placed by
+//! random orientation (Shoemake's method, `Rng::rotation`, drawn from the packing's generator) and is placed by
 //! its bounding sphere (centre of mass, radius max_k |c_k − x_c| + r_k), wholly inside the
 //! vessel and clear of the grid, as spherical grains are.
 
 use std::sync::Arc;
 
 use dem_core::clump::{ClumpTemplate, MassMethod, Pebble};
-use dem_core::rng::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -114,23 +113,6 @@ impl GrainTemplate {
     }
 }
 
-/// A uniformly random rotation as a quaternion (w, x, y, z) (Shoemake 1992).
-pub fn random_orientation(rng: &mut Rng) -> [f64; 4] {
-    let (u1, u2, u3) = (
-        rng.uniform(0.0, 1.0),
-        rng.uniform(0.0, 1.0),
-        rng.uniform(0.0, 1.0),
-    );
-    let tau = std::f64::consts::TAU;
-    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
-    [
-        b * (tau * u3).cos(),
-        a * (tau * u2).sin(),
-        a * (tau * u2).cos(),
-        b * (tau * u3).sin(),
-    ]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -163,22 +145,5 @@ mod tests {
         .template()
         .unwrap_err();
         assert!(e.to_string().contains("material.shape.pebbles[1]"), "{e}");
-    }
-
-    #[test]
-    fn random_orientations_are_unit_quaternions_covering_every_sign() {
-        let mut rng = Rng::new(7);
-        let mut signs = [[0usize; 2]; 4];
-        for _ in 0..1000 {
-            let q = random_orientation(&mut rng);
-            let n: f64 = q.iter().map(|x| x * x).sum();
-            assert!((n - 1.0).abs() < 1e-14);
-            for k in 0..4 {
-                signs[k][(q[k] > 0.0) as usize] += 1;
-            }
-        }
-        for s in signs {
-            assert!(s[0] > 400 && s[1] > 400, "{signs:?}");
-        }
     }
 }

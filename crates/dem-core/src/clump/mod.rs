@@ -121,14 +121,15 @@
 //! `pavegrid.clump_template_mass` (templates through [`spec::template_from_rows`]; tested in
 //! `py/tests/test_clumps.py`).
 //!
+//! Templates from a closed surface mesh: [`ClumpTemplate::from_mesh`], greedy filling with
+//! inscribed spheres (the method and its accuracy in [`fill`]). Genesis draws clumped grains
+//! (the triaxial crate's `material.shape`, presets `ag-clump`, `ag-clump-ss20`), each its
+//! template scaled by volume-equivalent diameter.
+//!
 //! What remains:
-//! - [ ] Genesis and gradations drawing templates scaled by `scaled_to_diameter`; the clumped AG
-//!   preset.
 //! - [ ] History items for clumps (a clump's position, velocity, spin by id).
 //! - [ ] Density scaling of clumps (refused today).
-//!
-//! Templates from a closed surface mesh: [`ClumpTemplate::from_mesh`], greedy filling with
-//! inscribed spheres (the method and its accuracy in [`fill`]).
+//! - [ ] Templates from a mesh in scenario files and Python (Rust only today).
 
 mod body;
 pub mod fill;
