@@ -424,7 +424,7 @@ fn the_plate_load_scenario_starts_from_a_genesis_specimen() {
 /// Issue 11's clumps in a scenario: the shipped example (two clouds of two- and three-pebble
 /// clumps and one placed by hand, 41 in all) runs, settles and writes its files. The settled bed
 /// rests on the floor: the floor force is its weight, less what the side walls (friction 0.5)
-/// carry, measured 97.6 %; the bound 95 % to 100.5 % leaves room for the last rattles. Every
+/// carry, measured 98.3 %; the bound 95 % to 100.5 % leaves room for the last rattles. Every
 /// pebble is inside the box and the VTK file names each pebble's clump.
 #[test]
 fn the_clumps_scenario_settles_a_bed_of_clumps() {
