@@ -42,6 +42,20 @@ impl Fixity {
     pub fn rotation(self, k: usize) -> bool {
         self.0 & (1 << (k + 3)) != 0
     }
+    /// `t` and `r` with their fixed components (translation, rotation) set to zero: the parts
+    /// of a damping force and moment that do work.
+    #[inline(always)]
+    pub(crate) fn free_parts(self, mut t: Vec3, mut r: Vec3) -> (Vec3, Vec3) {
+        for a in 0..3 {
+            if self.translation(a) {
+                t[a] = 0.0;
+            }
+            if self.rotation(a) {
+                r[a] = 0.0;
+            }
+        }
+        (t, r)
+    }
 }
 
 /// A description of one ball to add.

@@ -10,7 +10,8 @@
 
 use std::sync::Arc;
 
-use dem_core::clump::{ClumpTemplate, MassMethod, Pebble};
+use dem_core::clump::ClumpTemplate;
+use dem_core::clump::spec::{MassMethodName, template_from_rows};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -56,28 +57,22 @@ impl GrainShape {
         let GrainShape::Clump { pebbles } = self else {
             return Ok(None);
         };
-        let field = "material.shape.pebbles";
-        if pebbles.is_empty() {
-            return Err(Error::invalid(field, "[]", "must list at least one pebble"));
-        }
-        for (k, p) in pebbles.iter().enumerate() {
-            if !p.iter().all(|x| x.is_finite()) || p[3] <= 0.0 {
-                return Err(Error::invalid(
-                    format!("{field}[{k}]"),
-                    format!("{p:?}"),
-                    "must be [x, y, z, r] with finite values and r > 0",
-                ));
-            }
-        }
-        let t = ClumpTemplate::new(
-            pebbles
-                .iter()
-                .map(|p| Pebble::new([p[0], p[1], p[2]], p[3]))
-                .collect(),
-            MassMethod::Auto,
+        // The scenario files' reading of pebble rows: errors name `material.shape.pebbles…`.
+        let t = template_from_rows(
+            pebbles,
+            Some(1.0),
+            MassMethodName::Auto,
+            None,
+            "material.shape",
         )
-        .and_then(|t| t.scaled_to_diameter(1.0))
-        .map_err(|e| Error::invalid(field, format!("{pebbles:?}"), e.to_string()))?;
+        .map_err(|e| match e {
+            dem_core::Error::InvalidParameter {
+                field,
+                value,
+                allowed,
+            } => Error::invalid(field, value, allowed),
+            e => e.into(),
+        })?;
         let c = t.mass_properties().centroid;
         let bound = t
             .pebbles()

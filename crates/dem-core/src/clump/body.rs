@@ -429,15 +429,7 @@ impl ClumpBody {
             self.angular_momentum = ig * w;
             self.orientation = quat_exp(&(w * dt)) * q0;
         }
-        let (mut fdx, mut mdw) = (fd, md);
-        for a in 0..3 {
-            if fx.translation(a) {
-                fdx[a] = 0.0;
-            }
-            if fx.rotation(a) {
-                mdw[a] = 0.0;
-            }
-        }
+        let (fdx, mdw) = fx.free_parts(fd, md);
         report.damping_work =
             -(fdx.dot(&(v0 + self.velocity)) + mdw.dot(&(w0 + self.spin))) * 0.5 * h;
         let q = self.orientation.quaternion();

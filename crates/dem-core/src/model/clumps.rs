@@ -133,21 +133,10 @@ impl ClumpSpec {
             ));
         }
         let q = UnitQuaternion::new_normalize(Quaternion::new(w, x, y, z));
-        let named = |e: Error| match e {
-            Error::InvalidParameter {
-                field,
-                value,
-                allowed,
-            } => Error::InvalidParameter {
-                field: format!("{at}.{field}"),
-                value,
-                allowed,
-            },
-            e => e,
-        };
-        let mut b = ClumpBody::new(&self.template, self.density, self.origin, q).map_err(named)?;
-        b.set_velocity(self.velocity).map_err(named)?;
-        b.set_spin(self.spin).map_err(named)?;
+        let named = crate::clump::spec::under(at);
+        let mut b = ClumpBody::new(&self.template, self.density, self.origin, q).map_err(&named)?;
+        b.set_velocity(self.velocity).map_err(&named)?;
+        b.set_spin(self.spin).map_err(&named)?;
         if self.group.is_empty() {
             return Err(Error::invalid(
                 format!("{at}.group"),
@@ -225,26 +214,18 @@ impl Model {
         for &id in ids {
             kill[self.clump_index(id)?] = true;
         }
-        let mut balls = Vec::new();
+        fn drop_killed<T>(v: &mut Vec<T>, kill: &[bool]) {
+            let mut k = kill.iter();
+            v.retain(|_| !k.next().copied().unwrap_or(false));
+        }
         let c = &mut self.clumps;
-        let mut k = 0;
-        c.bodies.retain(|_| {
-            k += 1;
-            !kill[k - 1]
-        });
-        let mut k = 0;
-        c.id.retain(|_| {
-            k += 1;
-            !kill[k - 1]
-        });
-        let mut k = 0;
-        c.pebbles.retain(|p| {
-            k += 1;
-            if kill[k - 1] {
-                balls.extend_from_slice(p);
-            }
-            !kill[k - 1]
-        });
+        let balls: Vec<u64> = (0..c.len())
+            .filter(|&k| kill[k])
+            .flat_map(|k| c.pebbles[k].iter().copied())
+            .collect();
+        drop_killed(&mut c.bodies, &kill);
+        drop_killed(&mut c.id, &kill);
+        drop_killed(&mut c.pebbles, &kill);
         // The deleted pebbles are no longer anybody's: free them, then delete them as balls.
         for &b in &balls {
             let i = self.index_of(b)?;
@@ -365,15 +346,11 @@ impl Model {
 
     /// Writes clump `c`'s pebble positions, velocities and spins from its body.
     fn write_pebbles(&mut self, c: usize) {
-        let body = &self.clumps.bodies[c];
-        let (x, v, w) = (body.position(), body.velocity(), body.spin());
-        for (k, &i) in self.clumps.pebble_index(c).iter().enumerate() {
-            let p = body.pebble_position(k);
-            let i = i as usize;
-            self.balls.pos[i] = p;
-            self.balls.vel[i] = v + w.cross(&(p - x));
-            self.balls.spin[i] = w;
-        }
+        place_pebbles(
+            &self.clumps.bodies[c],
+            self.clumps.pebble_index(c),
+            &mut self.balls,
+        );
     }
 
     // ------------------------------------------------------------------ the cycle's clump pass
@@ -419,18 +396,13 @@ impl Model {
         for (c, (body, r)) in cs.bodies.iter().zip(&reps).enumerate() {
             out.damping_work += r.0;
             out.body_work += r.1;
-            let (x, v, w) = (body.position(), body.velocity(), body.spin());
             let peb = &index[start[c] as usize..start[c + 1] as usize];
             if !r.2 && out.bad.is_none() {
                 out.bad = Some(peb[0] as usize);
             }
-            for (k, &i) in peb.iter().enumerate() {
-                let i = i as usize;
-                let p = body.pebble_position(k);
-                bs.pos[i] = p;
-                bs.vel[i] = v + w.cross(&(p - x));
-                bs.spin[i] = w;
-                let d2 = (p - build[i]).norm_squared();
+            place_pebbles(body, peb, bs);
+            for &i in peb {
+                let d2 = (bs.pos[i as usize] - build[i as usize]).norm_squared();
                 if d2 > out.max_disp2 {
                     out.max_disp2 = d2;
                 }
@@ -544,5 +516,18 @@ impl Model {
             }
         }
         best
+    }
+}
+
+/// Writes the pebbles `peb` (dense ball indices, template order) of `body`: position
+/// x + R p_k, velocity v + ω × (x_k − x), spin ω.
+fn place_pebbles(body: &ClumpBody, peb: &[u32], b: &mut BallStore) {
+    let (x, v, w) = (body.position(), body.velocity(), body.spin());
+    for (k, &i) in peb.iter().enumerate() {
+        let p = body.pebble_position(k);
+        let i = i as usize;
+        b.pos[i] = p;
+        b.vel[i] = v + w.cross(&(p - x));
+        b.spin[i] = w;
     }
 }

@@ -378,15 +378,7 @@ impl Model {
                     }
                     let dx = v * dt;
                     if ENERGY {
-                        let (mut fdx, mut mdw) = (fd, md);
-                        for a in 0..3 {
-                            if fx.translation(a) {
-                                fdx[a] = 0.0;
-                            }
-                            if fx.rotation(a) {
-                                mdw[a] = 0.0;
-                            }
-                        }
+                        let (fdx, mdw) = fx.free_parts(fd, md);
                         r.damping_work -= (fdx.dot(&(v0 + v)) + mdw.dot(&(w0 + w))) * 0.5 * h;
                         r.body_work +=
                             (g * mass[k]).dot(&dx) + af[k].dot(&dx) + am[k].dot(&(w * dt));
