@@ -277,7 +277,7 @@ pub(super) fn read(m: &mut Model, g: &hdf5::Group, path: &Path) -> Result<Vec<Co
         if res.is_ok() && cg.group(L::NAME).is_ok() {
             match read_pairs::<L>(&cg, path, n_balls, &sizes) {
                 Ok((mut arr, o)) => {
-                    arr.index_features(&m.meshes);
+                    arr.measure_reach(&m.meshes, &m.balls.pos);
                     *a = arr;
                     outs.extend(o);
                 }
@@ -374,10 +374,8 @@ fn read_pairs<L: ContactLaw>(
             start: cand_start,
             items: cands,
         },
-        edges: Lists::default(),
-        verts: Lists::default(),
-        local: Vec::new(),
         slots: Vec::with_capacity(n),
+        reach: Default::default(),
     };
     for k in 0..n {
         let mut sl = Vec::new();

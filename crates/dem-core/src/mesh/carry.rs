@@ -47,8 +47,24 @@ impl MeshWall {
             ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
         };
         for c in current {
-            let (cv, cn) = self.feature_vertices(c.feature);
+            // The same feature ranks first: the nearest such (contacts are one per feature, so
+            // there is at most one) is the choice without looking at the others' vertices.
             let mut best: Option<(u8, f64, usize)> = None;
+            for (i, seen) in taken.iter().enumerate() {
+                let (pf, pp) = previous(i);
+                if !*seen && pf == c.feature {
+                    let d = dist(&c.point, &pp);
+                    if best.is_none_or(|b| d < b.1) {
+                        best = Some((0, d, i));
+                    }
+                }
+            }
+            if let Some(b) = best {
+                taken[b.2] = true;
+                out.push(Some(b.2));
+                continue;
+            }
+            let (cv, cn) = self.feature_vertices(c.feature);
             for (i, seen) in taken.iter().enumerate() {
                 if *seen {
                     continue;

@@ -30,7 +30,7 @@
 //! reference point, normal force, Σ k_n, power) is summed per chunk of [`MESH_CHUNK`] pairs and
 //! the chunk sums are added in chunk order: the same bits at any thread count.
 
-use super::{Features, MeshContact, MeshFeature, MeshScratch, MeshWall};
+use super::{MeshContact, MeshFeature, MeshScratch, MeshWall, PairReach};
 use crate::body::BallStore;
 use crate::contact::{ContactKernel, ContactOut, KernelReport, StiffRow, stiff_row, write_out};
 use crate::contact_model::{ContactLaw, Kinematics};
@@ -41,6 +41,9 @@ use rayon::prelude::*;
 /// Ball–mesh pairs per parallel chunk (fixed, so the per-chunk mesh loads, added in chunk order,
 /// do not depend on the thread count).
 pub(crate) const MESH_CHUNK: usize = 64;
+
+/// How many pairs ahead the force pass asks for its data.
+const AHEAD: usize = 4;
 
 /// A mesh wall of a model: its shape and pose, group, and rigid motion.
 #[derive(Debug, Clone)]
@@ -234,15 +237,44 @@ pub struct MeshContactArray<L: ContactLaw> {
     pub entry: Vec<u32>,
     /// The state a new contact of the pair starts from.
     pub(crate) fresh: Vec<L::State>,
-    /// Each pair's candidate triangles (from the rebuild), and their edges and vertices
-    /// ([`MeshWall::candidate_features`]: derived from the candidates, not checkpointed).
+    /// Each pair's candidate triangles (from the rebuild).
     pub(crate) cands: Lists,
-    pub(crate) edges: Lists,
-    pub(crate) verts: Lists,
-    /// Aligned with `cands.items`: each candidate's places in its pair's `edges` and `verts`.
-    pub(crate) local: Vec<[u32; 6]>,
     /// Each pair's contacts, in feature order.
     pub slots: Vec<Vec<MeshSlot<L::State>>>,
+    /// Which candidates a force pass may skip unread ([`Reach`]; derived, not checkpointed).
+    pub(crate) reach: Reach,
+}
+
+/// The candidates' distances from a reference centre, so that the force pass skips, without
+/// reading its geometry, a candidate that cannot be within reach: the distance from the centre
+/// now is at least the one from the reference less the centre's displacement from it (both in
+/// the mesh's frame, so the mesh's motion counts). Skipping a triangle beyond reach changes
+/// nothing (the query finds nothing on it), so results do not depend on when the distances
+/// were taken. Taken at each rebuild and checkpoint load from the balls' positions, carried by
+/// renumbering; empty (nothing skipped) when they do not match the candidates.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Reach {
+    /// Per pair: the reference centre (the mesh's frame).
+    pub(crate) centre: Vec<[f64; 3]>,
+    /// Per pair: the least of its candidates' distances.
+    pub(crate) least: Vec<f64>,
+    /// Aligned with `cands.items`: each candidate's distance from its pair's centre.
+    pub(crate) dist: Vec<f64>,
+    /// Per pair: its nearest candidate (the first with the least distance), fetched ahead.
+    pub(crate) nearest: Vec<u32>,
+}
+
+impl Reach {
+    /// Pair `k`'s, if taken for the candidates `cands`.
+    fn pair<'a>(&'a self, cands: &Lists, k: usize) -> Option<PairReach<'a>> {
+        let n = cands.start.len() - 1;
+        let taken = self.centre.len() == n && self.dist.len() == cands.items.len();
+        (taken && k < n).then(|| PairReach {
+            centre: self.centre[k],
+            least: self.least[k],
+            dist: &self.dist[cands.start[k] as usize..cands.start[k + 1] as usize],
+        })
+    }
 }
 
 impl<L: ContactLaw> Default for MeshContactArray<L> {
@@ -252,10 +284,8 @@ impl<L: ContactLaw> Default for MeshContactArray<L> {
             entry: Vec::new(),
             fresh: Vec::new(),
             cands: Lists::default(),
-            edges: Lists::default(),
-            verts: Lists::default(),
-            local: Vec::new(),
             slots: Vec::new(),
+            reach: Reach::default(),
         }
     }
 }
@@ -279,7 +309,12 @@ impl<L: ContactLaw> MeshContactArray<L> {
 
     /// Replaces the pairs by `new` (sorted by key): a pair that existed before with the same key
     /// and table row keeps its contacts (and so their history).
-    pub(crate) fn rebuild_from(&mut self, new: Vec<NewPair<L::State>>, meshes: &[MeshBody]) {
+    pub(crate) fn rebuild_from(
+        &mut self,
+        new: Vec<NewPair<L::State>>,
+        meshes: &[MeshBody],
+        pos: &[Vec3],
+    ) {
         let mut old_slots = std::mem::take(&mut self.slots);
         let old_keys = std::mem::take(&mut self.keys);
         let old_entry = std::mem::take(&mut self.entry);
@@ -301,29 +336,44 @@ impl<L: ContactLaw> MeshContactArray<L> {
             self.cands.push(&cands);
             self.slots.push(slots);
         }
-        self.index_features(meshes);
+        self.measure_reach(meshes, pos);
     }
 
-    /// Derives each pair's candidate edges and vertices from its candidate triangles.
-    pub(crate) fn index_features(&mut self, meshes: &[MeshBody]) {
-        self.edges.clear();
-        self.verts.clear();
-        self.local.clear();
+    /// Takes [`Reach`] from the balls' positions `pos`.
+    pub(crate) fn measure_reach(&mut self, meshes: &[MeshBody], pos: &[Vec3]) {
+        let r = &mut self.reach;
+        r.centre.clear();
+        r.least.clear();
+        r.dist.clear();
+        r.nearest.clear();
         for (k, key) in self.keys.iter().enumerate() {
-            meshes[key.1 as usize].wall.candidate_features(
-                self.cands.get(k),
-                &mut self.edges.items,
-                &mut self.verts.items,
-                &mut self.local,
+            let cands = self.cands.get(k);
+            let from = r.dist.len();
+            let c = meshes[key.1 as usize].wall.distances_into(
+                arr(&pos[key.0 as usize]),
+                cands,
+                &mut r.dist,
             );
-            self.edges.close();
-            self.verts.close();
+            let (mut best, mut least) = (0, f64::INFINITY);
+            for (j, &d) in r.dist[from..].iter().enumerate() {
+                if d < least {
+                    (best, least) = (j, d);
+                }
+            }
+            r.least.push(least);
+            r.nearest.push(cands.get(best).copied().unwrap_or(u32::MAX));
+            r.centre.push(c);
         }
+    }
+
+    /// The reach of pair `k`, if taken for the current candidates.
+    fn reach_of(&self, k: usize) -> Option<PairReach<'_>> {
+        self.reach.pair(&self.cands, k)
     }
 
     /// Renumbers the balls (`map[old] = new`, `u32::MAX`: deleted, its pairs dropped) and
     /// re-sorts the pairs.
-    pub(crate) fn renumber_balls(&mut self, map: &[u32], meshes: &[MeshBody]) {
+    pub(crate) fn renumber_balls(&mut self, map: &[u32]) {
         let mut idx: Vec<usize> = (0..self.len())
             .filter(|&k| map[self.keys[k].0 as usize] != u32::MAX)
             .collect();
@@ -333,8 +383,15 @@ impl<L: ContactLaw> MeshContactArray<L> {
         let entry = idx.iter().map(|&k| self.entry[k]).collect();
         let fresh = idx.iter().map(|&k| self.fresh[k]).collect();
         let mut cands = Lists::default();
+        let mut reach = Reach::default();
         for &k in &idx {
             cands.push(self.cands.get(k));
+            if let Some(r) = self.reach_of(k) {
+                reach.centre.push(r.centre);
+                reach.least.push(r.least);
+                reach.dist.extend_from_slice(r.dist);
+                reach.nearest.push(self.reach.nearest[k]);
+            }
         }
         let slots = idx
             .iter()
@@ -345,12 +402,9 @@ impl<L: ContactLaw> MeshContactArray<L> {
             entry,
             fresh,
             cands,
-            edges: Lists::default(),
-            verts: Lists::default(),
-            local: Vec::new(),
             slots,
+            reach,
         };
-        self.index_features(meshes);
     }
 
     /// Elastic strain energy of every contact (J), in pair order.
@@ -444,7 +498,7 @@ pub(crate) fn forces_ball_mesh<L: ContactKernel, const ENERGY: bool>(
         return KernelReport::default();
     }
     let (keys, fresh) = (&pairs.keys, &pairs.fresh);
-    let (cands, edges, verts, local) = (&pairs.cands, &pairs.edges, &pairs.verts, &pairs.local);
+    let (cands, reach) = (&pairs.cands, &pairs.reach);
     let mut partial = vec![MeshAcc::default(); n.div_ceil(MESH_CHUNK) * nm];
     let body = |c0: usize,
                 sl: &mut [Vec<MeshSlot<L::State>>],
@@ -454,8 +508,29 @@ pub(crate) fn forces_ball_mesh<L: ContactKernel, const ENERGY: bool>(
      -> usize {
         let mut bad = usize::MAX;
         let mut s = Scratch::<L::State>::default();
-        for (k, (slots, o)) in sl.iter_mut().zip(os.iter_mut()).enumerate() {
+        for k in 0..sl.len() {
             let pk = c0 + k;
+            // Start loading what the pair AHEAD places on reads first (hints only).
+            if let (Some(ahead), Some(&t)) = (sl.get(k + AHEAD), reach.nearest.get(pk + AHEAD)) {
+                let (ia, ma) = (keys[pk + AHEAD].0 as usize, keys[pk + AHEAD].1 as usize);
+                let w = &meshes[ma].wall;
+                w.prefetch_triangle(t);
+                // And the other candidates that were within the radius (likely in reach).
+                if let Some(r) = reach.pair(cands, pk + AHEAD) {
+                    let ra = balls.radius[ia];
+                    for (&t2, &d) in cands.get(pk + AHEAD).iter().zip(r.dist) {
+                        if d <= ra && t2 != t {
+                            w.prefetch_triangle(t2);
+                        }
+                    }
+                }
+                super::query::prefetch(ahead.as_ptr());
+                super::query::prefetch(&balls.pos[ia]);
+                super::query::prefetch(&balls.vel[ia]);
+                super::query::prefetch(&balls.spin[ia]);
+                super::query::prefetch(&balls.radius[ia]);
+            }
+            let (slots, o) = (&mut sl[k], &mut os[k]);
             let (i, m) = (keys[pk].0 as usize, keys[pk].1 as usize);
             let mb = &meshes[m];
             let r = balls.radius[i];
@@ -465,11 +540,7 @@ pub(crate) fn forces_ball_mesh<L: ContactKernel, const ENERGY: bool>(
                 r,
                 0.0,
                 cands.get(pk),
-                Features {
-                    edges: edges.get(pk),
-                    verts: verts.get(pk),
-                    local: &local[cands.start[pk] as usize..cands.start[pk + 1] as usize],
-                },
+                reach.pair(cands, pk),
                 &mut s.query,
                 &mut s.found,
             );
@@ -624,14 +695,20 @@ macro_rules! __mesh_arrays {
                     )*
                 }
             }
-            /// Replaces the pairs of `c` by these (sorted by key per model).
-            pub(crate) fn replace(self, c: &mut MeshContacts, meshes: &[MeshBody]) {
+            /// Replaces the pairs of `c` by these (sorted by key per model); `pos`: the balls'
+            /// positions.
+            pub(crate) fn replace(
+                self,
+                c: &mut MeshContacts,
+                meshes: &[MeshBody],
+                pos: &[$crate::math::Vec3],
+            ) {
                 $(
                     $(#[$cfg])*
                     {
                         let mut v = self.$bm;
                         v.sort_by_key(|x| x.0);
-                        c.$bm.rebuild_from(v, meshes);
+                        c.$bm.rebuild_from(v, meshes, pos);
                     }
                 )*
             }

@@ -94,12 +94,18 @@
 //! `mesh_load`, `mesh_vertices`). `scenarios/plate_load.toml` is a plate-load test with a mesh
 //! plate read from an OBJ file.
 //!
-//! Still to do (issue 11): a servo on a mesh's normal force; the contact table and measurements
-//! (mesh contacts are not listed there yet); speed — `peer_runner --mesh-walls 91` (20k balls,
-//! 99,372 triangles) costs 1.54× the plane walls' instructions per cycle but 2.3-2.7× their wall
-//! time (benches/README.md: memory traffic of the per-pair scan; the candidates' geometry packed
-//! per pair is the next step); the per-chunk scratch of the force pass (allocated each cycle per
-//! chunk of pairs).
+//! Also: a servo on a mesh's force ([`crate::servo::MeshServo`]), mesh pairs in the contact
+//! table. Not yet: mesh contacts in [`crate::Model::measure`]'s stress tensor and coordination.
+//!
+//! # Speed
+//! Each cycle a ball–mesh pair reads, in order, its candidates' distances from the centre it
+//! had at the rebuild ([`PairReach`]): a candidate farther than the radius plus the centre's
+//! displacement since is skipped unread; the others' data come from one record per triangle
+//! (`TriGeom`: bounding sphere, plane, vertices, edge planes of both sides), which also gives
+//! the edges and vertices of a triangle in reach; a triangle holding a face contact has no
+//! edge or vertex minimum (see `minima_into`). The force pass asks the CPU for the data of the
+//! pair four ahead. `peer_runner --mesh-walls 91` (20k balls, 99,372 triangles): 1.25× the
+//! plane walls' instructions per cycle, 1.42× their wall time (benches/README.md).
 
 //! # Dependency
 //! `parry3d-f64` 0.31.1 (`default-features = false`, features `required-features`, `std`, `alloc`): the
@@ -112,6 +118,7 @@ mod contacts;
 mod io;
 #[cfg(test)]
 mod model_tests;
+mod query;
 mod spec;
 #[cfg(test)]
 mod tests;
@@ -124,7 +131,6 @@ pub use spec::{MeshMotion, MeshWallSpec};
 use crate::error::{Error, Result};
 use crate::math::{Vec3, dot3, v3};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
-use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::math::Vector as PVec;
 use parry3d_f64::shape::TriMesh;
 use std::path::Path;
@@ -159,30 +165,34 @@ pub struct MeshContact {
     pub feature: MeshFeature,
 }
 
-/// The edges and vertices of a set of candidate triangles ([`MeshWall::candidate_features`]):
-/// both lists ascending without repeats, and for each candidate the places of its three edges
-/// and three vertices in them.
+/// The distances of a ball's candidate triangles from a reference centre (the mesh's frame):
+/// a triangle's distance from the centre `c` is at least its distance from the reference less
+/// `|c − centre|`.
 #[derive(Debug, Clone, Copy)]
-pub struct Features<'a> {
-    /// Edge ids.
-    pub edges: &'a [u32],
-    /// Vertex ids.
-    pub verts: &'a [u32],
-    /// Per candidate triangle: places of its edges (0-2) and vertices (3-5) in the lists.
-    pub local: &'a [[u32; 6]],
+pub struct PairReach<'a> {
+    /// The reference centre (the mesh's local frame, m).
+    pub centre: [f64; 3],
+    /// The least of `dist`.
+    pub least: f64,
+    /// Per candidate: its distance from the centre (m).
+    pub dist: &'a [f64],
 }
 
 /// Reusable buffers of a query (avoid allocations in the hot loop).
 #[derive(Debug, Default, Clone)]
 pub struct MeshScratch {
     tris: Vec<u32>,
-    edges: Vec<u32>,
-    verts: Vec<u32>,
+    /// The edges and the vertices of the triangles in reach that hold no face contact:
+    /// (id, triangle, local index), the triangle's record giving the points.
+    edges: Vec<(u32, u32, u8)>,
+    verts: Vec<(u32, u32, u8)>,
     found: Vec<Local>,
-    /// Marks of the given features that a triangle in reach holds (see `minima_into`).
-    marks: Vec<bool>,
     /// The triangles in reach.
     near: Vec<u32>,
+    /// The minima kept, and the faces absorbed into a kept contact across smooth creases
+    /// (triangle, contact normal).
+    kept: Vec<Local>,
+    smooth: Vec<(u32, Vec3)>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -202,12 +212,8 @@ pub struct MeshWall {
     trimesh: TriMesh,
     x: Vec<Vec3>,
     tris: Vec<[u32; 3]>,
-    /// Unit normal of each triangle, by its vertex order (right hand).
-    normal: Vec<Vec3>,
     /// Global edge id of edge k = (tris[t][k], tris[t][(k + 1) % 3]).
     tri_edges: Vec<[u32; 3]>,
-    /// In-plane normal of edge k pointing into the triangle (length = edge length).
-    edge_m: Vec<[Vec3; 3]>,
     /// Edge end vertices, lower id first.
     edges: Vec<[u32; 2]>,
     /// The one or two (triangle, local edge index) on each edge; the second is `NONE` on a
@@ -221,10 +227,59 @@ pub struct MeshWall {
     pose: Isometry3<f64>,
     /// cos of the smooth-crease angle (see [`MeshWall::set_smooth_angle`]); above 1: off.
     smooth_cos: f64,
-    /// Bounding sphere of each triangle (centre of its vertices, radius to the farthest one,
-    /// padded by 1e-12 relative): a triangle farther than the range from a ball by it is skipped
-    /// with its edges and vertices.
-    bound: Vec<(Vec3, f64)>,
+    /// What the distance queries read of each triangle, in one record per triangle.
+    geom: Vec<TriGeom>,
+}
+
+/// What the distance queries read of one triangle, in one record: a query's loop over its
+/// triangles reads one record each (and the edges and vertices of a triangle in reach from it),
+/// in place of arrays reached through vertex and edge ids, whose dependent loads were most of
+/// its time. Every value is a copy of the mesh's arrays, so results are the same bits.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+struct TriGeom {
+    /// Bounding sphere: centre of the vertices, radius to the farthest one padded by 1e-12
+    /// relative; a triangle farther than the range from a ball by it is skipped with its edges
+    /// and vertices.
+    bc: Vec3,
+    br: f64,
+    /// Unit normal, by the vertex order (right hand).
+    n: Vec3,
+    /// The vertices' points, in the triangle's order, and their ids.
+    v: [Vec3; 3],
+    tri: [u32; 3],
+    /// Per local edge k (from vertex k to vertex k + 1): its id, the place (0-2) of its lower-id
+    /// end (the edge's first vertex), and its in-plane normal pointing into the triangle (length
+    /// = edge length).
+    e: [u32; 3],
+    lo: [u8; 3],
+    m: [Vec3; 3],
+    /// Per local edge k: whether another triangle shares it, and that triangle's in-plane
+    /// normal of it (its σ of the edge is `(c − v[lo[k]])·m_adj[k]`: the same end point).
+    adj: [bool; 3],
+    m_adj: [Vec3; 3],
+}
+
+impl TriGeom {
+    /// σ of local edge k at `c`: > 0 on the triangle's side (the module docs).
+    #[inline(always)]
+    fn sigma(&self, k: usize, c: &Vec3) -> f64 {
+        dot3(&(c - self.v[self.lo[k] as usize]), &self.m[k])
+    }
+    /// Whether `c` is on no triangle's side of local edge k (σ ≤ 0 on each triangle of the
+    /// edge): the edge can hold a local minimum.
+    #[inline(always)]
+    fn outside_edge(&self, k: usize, c: &Vec3) -> bool {
+        let d = c - self.v[self.lo[k] as usize];
+        dot3(&d, &self.m[k]) <= 0.0 && (!self.adj[k] || dot3(&d, &self.m_adj[k]) <= 0.0)
+    }
+    /// Local edge k's end points, lower vertex id first (as [`MeshWall::edge_vertices`]).
+    #[inline(always)]
+    fn edge_points(&self, k: usize) -> [Vec3; 2] {
+        let a = self.lo[k] as usize;
+        let b = if a == k { (k + 1) % 3 } else { k };
+        [self.v[a], self.v[b]]
+    }
 }
 
 /// The default smooth-crease angle (degrees): face contacts on two triangles that share a vertex
@@ -515,13 +570,39 @@ impl MeshWall {
                 vert_owner[v as usize] = vert_owner[v as usize].min(t as u32);
             }
         }
-        let bound = tris
+        let geom = tris
             .iter()
-            .map(|t| {
-                let p = t.map(|i| x[i as usize]);
+            .enumerate()
+            .map(|(t, tri)| {
+                let p = tri.map(|i| x[i as usize]);
                 let c = (p[0] + p[1] + p[2]) / 3.0;
                 let r = p.iter().map(|q| (q - c).norm()).fold(0.0, f64::max);
-                (c, r * (1.0 + 1e-12))
+                let lo = [0, 1, 2].map(|k| {
+                    let first = edges[tri_edges[t][k] as usize][0];
+                    if tri[k] == first {
+                        k as u8
+                    } else {
+                        ((k + 1) % 3) as u8
+                    }
+                });
+                let other = tri_edges[t].map(|e| {
+                    edge_tris[e as usize]
+                        .into_iter()
+                        .find(|h| h.0 != NONE && h.0 != t as u32)
+                });
+                TriGeom {
+                    bc: c,
+                    br: r * (1.0 + 1e-12),
+                    n: normal[t],
+                    v: p,
+                    tri: *tri,
+                    e: tri_edges[t],
+                    lo,
+                    m: edge_m[t],
+                    adj: other.map(|o| o.is_some()),
+                    m_adj: other
+                        .map(|o| o.map_or(Vec3::zeros(), |h| edge_m[h.0 as usize][h.1 as usize])),
+                }
             })
             .collect();
         let pverts: Vec<PVec> = verts.iter().map(|p| PVec::new(p[0], p[1], p[2])).collect();
@@ -531,9 +612,7 @@ impl MeshWall {
             trimesh,
             x,
             tris,
-            normal,
             tri_edges,
-            edge_m,
             edges,
             edge_tris,
             vert_edge_start: count,
@@ -542,7 +621,7 @@ impl MeshWall {
             origins,
             pose: Isometry3::identity(),
             smooth_cos: DEFAULT_SMOOTH_ANGLE_DEG.to_radians().cos(),
-            bound,
+            geom,
         })
     }
 
@@ -747,416 +826,5 @@ impl MeshWall {
         let q = v3(about);
         let shift = q + v3(translation) - r * q;
         self.pose = Isometry3::from_parts(Translation3::from(shift), r) * self.pose;
-    }
-
-    #[inline(always)]
-    fn sigma(&self, t: usize, k: usize, c: &Vec3) -> f64 {
-        let a = self.edges[self.tri_edges[t][k] as usize][0];
-        dot3(&(c - self.x[a as usize]), &self.edge_m[t][k])
-    }
-
-    #[inline(always)]
-    fn alpha(&self, e: usize, end: usize, c: &Vec3) -> f64 {
-        let [a, b] = self.edges[e];
-        let (xa, xb) = (self.x[a as usize], self.x[b as usize]);
-        if end == 0 {
-            dot3(&(c - xa), &(xb - xa))
-        } else {
-            dot3(&(c - xb), &(xa - xb))
-        }
-    }
-
-    /// The contacts of a ball (world centre `center`, `radius`) with the mesh: every local minimum
-    /// of the distance to the surface within `radius + skin` of the centre (see the module docs),
-    /// sorted by feature.
-    pub fn contacts(&self, center: [f64; 3], radius: f64, skin: f64) -> Vec<MeshContact> {
-        let mut out = Vec::new();
-        self.contacts_into(center, radius, skin, &mut MeshScratch::default(), &mut out);
-        out
-    }
-
-    /// [`contacts`](Self::contacts) into `out` (cleared first), reusing `scratch`.
-    pub fn contacts_into(
-        &self,
-        center: [f64; 3],
-        radius: f64,
-        skin: f64,
-        scratch: &mut MeshScratch,
-        out: &mut Vec<MeshContact>,
-    ) {
-        out.clear();
-        let range = radius + skin;
-        if !(range >= 0.0 && range.is_finite()) {
-            return;
-        }
-        let c = self.to_local(center);
-        self.bvh_triangles(&c, range, &mut scratch.tris);
-        self.minima_into(c, radius, range, scratch, None, out);
-    }
-
-    /// The world point `p` in the mesh's local frame.
-    #[inline]
-    fn to_local(&self, p: [f64; 3]) -> Vec3 {
-        self.pose
-            .inverse_transform_point(&Point3::from(v3(p)))
-            .coords
-    }
-
-    /// The triangles whose bounding boxes meet the cube of half side `range` about the local
-    /// point `c` (parry's BVH), ascending and without repeats.
-    fn bvh_triangles(&self, c: &Vec3, range: f64, tris: &mut Vec<u32>) {
-        let r3 = PVec::new(range, range, range);
-        let cp = PVec::new(c.x, c.y, c.z);
-        let aabb = Aabb::new(cp - r3, cp + r3);
-        tris.clear();
-        tris.extend(self.trimesh.bvh().intersect_aabb(&aabb));
-        tris.sort_unstable();
-        tris.dedup();
-    }
-
-    /// The triangles within `range` of the world point `center` (closest-point distance),
-    /// ascending: the candidates a ball keeps between two neighbour rebuilds. Cleared first.
-    pub fn candidates_into(&self, center: [f64; 3], range: f64, out: &mut Vec<u32>) {
-        out.clear();
-        if !(range >= 0.0 && range.is_finite()) {
-            return;
-        }
-        let c = self.to_local(center);
-        self.bvh_triangles(&c, range, out);
-        let r2 = range * range;
-        out.retain(|&t| {
-            let (p, _) = self.closest_on_triangle(t as usize, &c);
-            (c - p).norm_squared() <= r2
-        });
-    }
-
-    /// [`contacts_into`](Self::contacts_into) over the given triangles only (ascending, no
-    /// repeats; e.g. from [`candidates_into`](Self::candidates_into)) and their edges and
-    /// vertices (`features`, from [`candidate_features`](Self::candidate_features)): the same
-    /// contacts as the full query whenever `candidates` holds every triangle within
-    /// `radius + skin` of the centre.
-    pub fn contacts_among(
-        &self,
-        center: [f64; 3],
-        radius: f64,
-        skin: f64,
-        candidates: &[u32],
-        features: Features,
-        scratch: &mut MeshScratch,
-        out: &mut Vec<MeshContact>,
-    ) {
-        out.clear();
-        let range = radius + skin;
-        if !(range >= 0.0 && range.is_finite()) || candidates.is_empty() {
-            return;
-        }
-        let c = self.to_local(center);
-        scratch.tris.clear();
-        scratch.tris.extend_from_slice(candidates);
-        self.minima_into(c, radius, range, scratch, Some(features), out);
-    }
-
-    /// The edges and the vertices of `triangles`, each ascending without repeats (appended to
-    /// `edges` and `verts`), and for each triangle the places of its three edges and three
-    /// vertices in those two lists (appended to `local`).
-    pub fn candidate_features(
-        &self,
-        triangles: &[u32],
-        edges: &mut Vec<u32>,
-        verts: &mut Vec<u32>,
-        local: &mut Vec<[u32; 6]>,
-    ) {
-        let (e0, v0) = (edges.len(), verts.len());
-        for &t in triangles {
-            edges.extend_from_slice(&self.tri_edges[t as usize]);
-            verts.extend_from_slice(&self.tris[t as usize]);
-        }
-        for (v, from) in [(&mut *edges, e0), (&mut *verts, v0)] {
-            v[from..].sort_unstable();
-            let mut w = from;
-            for r in from..v.len() {
-                if r == from || v[r] != v[w - 1] {
-                    v[w] = v[r];
-                    w += 1;
-                }
-            }
-            v.truncate(w);
-        }
-        let (fe, fv) = (&edges[e0..], &verts[v0..]);
-        let place = |list: &[u32], x: u32| list.binary_search(&x).unwrap_or(0) as u32;
-        local.extend(triangles.iter().map(|&t| {
-            let (te, tv) = (self.tri_edges[t as usize], self.tris[t as usize]);
-            [
-                place(fe, te[0]),
-                place(fe, te[1]),
-                place(fe, te[2]),
-                place(fv, tv[0]),
-                place(fv, tv[1]),
-                place(fv, tv[2]),
-            ]
-        }));
-    }
-
-    /// The local minima of the distance within `range` of the local point `c` over the
-    /// triangles in `scratch.tris` (see the module docs), into `out` in the world frame.
-    ///
-    /// Triangles out of reach (their bounding sphere or their plane beyond the range) are
-    /// skipped with their edges and vertices: every point of them is farther than the range.
-    /// `features`: the edges and vertices of every triangle of `s.tris` (ascending, no repeats;
-    /// [`MeshWall::candidate_features`]), of which those of the triangles in reach are tested;
-    /// `None` collects and sorts those of the triangles in reach here. Both test the same
-    /// features.
-    fn minima_into(
-        &self,
-        c: Vec3,
-        radius: f64,
-        range: f64,
-        s: &mut MeshScratch,
-        features: Option<Features>,
-        out: &mut Vec<MeshContact>,
-    ) {
-        if s.tris.is_empty() {
-            return;
-        }
-        s.found.clear();
-        s.edges.clear();
-        s.verts.clear();
-        let collect = features.is_none();
-        // With given features: mark those of the triangles in reach (the others are farther
-        // than the range), found by binary search in the sorted lists.
-        let (ne, nv) = features.map_or((0, 0), |f| (f.edges.len(), f.verts.len()));
-        s.marks.clear();
-        s.marks.resize(ne + nv, false);
-        s.near.clear();
-        for (j, &t) in s.tris.iter().enumerate() {
-            let tu = t as usize;
-            let (bc, br) = self.bound[tu];
-            let reach = range + br;
-            let cb2 = (c - bc).norm_squared();
-            if cb2 > reach * reach {
-                // The triangle's bounding sphere is out of range, so is every point of it.
-                continue;
-            }
-            let n = self.normal[tu];
-            let h = dot3(&(c - self.x[self.tris[tu][0] as usize]), &n);
-            if h.abs() > range {
-                // The plane is out of range, so is every point of the triangle.
-                continue;
-            }
-            // In the plane: the centre's projection is `dq` from the sphere's centre (which lies
-            // in the plane), so every point of the triangle is at least `dq − br` from it and
-            // at least √(h² + (dq − br)²) from the centre (padded for rounding).
-            let dq = (cb2 - h * h).max(0.0).sqrt();
-            if dq > br && h * h + (dq - br) * (dq - br) > range * range * (1.0 + 1e-9) + 1e-12 * cb2
-            {
-                continue;
-            }
-            s.near.push(t);
-            if collect {
-                s.edges.extend_from_slice(&self.tri_edges[tu]);
-                s.verts.extend_from_slice(&self.tris[tu]);
-            } else if let Some(f) = features {
-                let l = f.local[j];
-                for k in 0..3 {
-                    s.marks[l[k] as usize] = true;
-                    s.marks[ne + l[3 + k] as usize] = true;
-                }
-            }
-            if (0..3).all(|k| self.sigma(tu, k, &c) > 0.0) {
-                s.found.push(Local {
-                    p: c - n * h,
-                    n: if h < 0.0 { -n } else { n },
-                    d: h.abs(),
-                    tri: t,
-                    feature: MeshFeature::Face(t),
-                });
-            }
-        }
-        if collect {
-            s.edges.sort_unstable();
-            s.edges.dedup();
-            s.verts.sort_unstable();
-            s.verts.dedup();
-        }
-        let (edges, verts) = features.map_or((&s.edges[..], &s.verts[..]), |f| (f.edges, f.verts));
-        for (i, &e) in edges.iter().enumerate() {
-            if !collect && !s.marks[i] {
-                continue;
-            }
-            let eu = e as usize;
-            let a0 = self.alpha(eu, 0, &c);
-            if !(a0 > 0.0 && self.alpha(eu, 1, &c) > 0.0) {
-                continue;
-            }
-            let [a, b] = self.edges[eu];
-            let (xa, xb) = (self.x[a as usize], self.x[b as usize]);
-            let de = xb - xa;
-            let p = xa + de * (a0 / dot3(&de, &de));
-            // The range test first (push_point repeats it): cheaper than the faces' predicates.
-            if (c - p).norm() > range {
-                continue;
-            }
-            let local_min = self.edge_tris[eu]
-                .iter()
-                .filter(|h| h.0 != NONE)
-                .all(|h| self.sigma(h.0 as usize, h.1 as usize, &c) <= 0.0);
-            if !local_min {
-                continue;
-            }
-            let owner = self.edge_tris[eu][0].0;
-            self.push_point(&mut s.found, c, p, range, owner, MeshFeature::Edge(e));
-        }
-        for (i, &v) in verts.iter().enumerate() {
-            if !collect && !s.marks[ne + i] {
-                continue;
-            }
-            let vu = v as usize;
-            // The range test first (push_point repeats it), then the edges' predicates.
-            if (c - self.x[vu]).norm() > range {
-                continue;
-            }
-            let (lo, hi) = (self.vert_edge_start[vu], self.vert_edge_start[vu + 1]);
-            let local_min = self.vert_edge[lo as usize..hi as usize].iter().all(|&e| {
-                let end = if self.edges[e as usize][0] == v { 0 } else { 1 };
-                self.alpha(e as usize, end, &c) <= 0.0
-            });
-            if local_min {
-                let owner = self.vert_owner[vu];
-                self.push_point(
-                    &mut s.found,
-                    c,
-                    self.x[vu],
-                    range,
-                    owner,
-                    MeshFeature::Vertex(v),
-                );
-            }
-        }
-        if s.near.is_empty() {
-            // No triangle in reach: nothing within the range.
-            return;
-        }
-        if s.found.is_empty() {
-            // Safety net: rounding left the global minimum unclaimed (only triangles in reach
-            // can hold a point within the range).
-            let mut best: Option<Local> = None;
-            for &t in &s.near {
-                let (p, f) = self.closest_on_triangle(t as usize, &c);
-                let d = (c - p).norm();
-                if d <= range && best.is_none_or(|b| d < b.d) {
-                    let mut tmp = Vec::new();
-                    let owner = match f {
-                        MeshFeature::Face(t) => t,
-                        MeshFeature::Edge(e) => self.edge_tris[e as usize][0].0,
-                        MeshFeature::Vertex(v) => self.vert_owner[v as usize],
-                    };
-                    self.push_point(&mut tmp, c, p, range, owner, f);
-                    best = tmp.first().copied();
-                }
-            }
-            s.found.extend(best);
-        }
-        // Merge minima whose points coincide (the deeper, then the lower key, is kept).
-        s.found
-            .sort_by(|a, b| a.d.total_cmp(&b.d).then(a.feature.cmp(&b.feature)));
-        let tol = 1e-9 * range;
-        let mut kept: Vec<Local> = Vec::with_capacity(s.found.len());
-        // Faces absorbed into a kept contact across smooth creases: (triangle, contact normal).
-        let mut smooth: Vec<(u32, Vec3)> = Vec::new();
-        for l in &s.found {
-            if kept.iter().any(|k| (k.p - l.p).norm() <= tol) {
-                continue;
-            }
-            if let MeshFeature::Face(t) = l.feature
-                && self.smooth_cos <= 1.0
-            {
-                let crease = smooth
-                    .iter()
-                    .any(|&(u, n)| dot3(&n, &l.n) >= self.smooth_cos && self.share_vertex(u, t));
-                smooth.push((t, l.n));
-                if crease {
-                    continue;
-                }
-            }
-            kept.push(*l);
-        }
-        kept.sort_by_key(|a| a.feature);
-        for l in kept {
-            let p = self.pose * Point3::from(l.p);
-            let n = self.pose.rotation * l.n;
-            out.push(MeshContact {
-                point: [p.x, p.y, p.z],
-                normal: [n.x, n.y, n.z],
-                distance: l.d,
-                overlap: radius - l.d,
-                triangle: l.tri,
-                feature: l.feature,
-            });
-        }
-    }
-
-    /// True when triangles `a` and `b` share a vertex (an edge or a corner: on a triangulated
-    /// curved surface the two faces a ball meets across a crease may touch only at a corner).
-    fn share_vertex(&self, a: u32, b: u32) -> bool {
-        let vb = &self.tris[b as usize];
-        self.tris[a as usize].iter().any(|v| vb.contains(v))
-    }
-
-    fn push_point(
-        &self,
-        found: &mut Vec<Local>,
-        c: Vec3,
-        p: Vec3,
-        range: f64,
-        owner: u32,
-        feature: MeshFeature,
-    ) {
-        let dv = c - p;
-        let d = dv.norm();
-        if d > range {
-            return;
-        }
-        let n = if d > 0.0 {
-            dv / d
-        } else {
-            self.normal[owner as usize]
-        };
-        found.push(Local {
-            p,
-            n,
-            d,
-            tri: owner,
-            feature,
-        });
-    }
-
-    /// Closest point of triangle `t` to `c` and its feature (face interior when the projection is
-    /// inside; else the nearest of the three edges, clamped to a vertex at its ends).
-    fn closest_on_triangle(&self, t: usize, c: &Vec3) -> (Vec3, MeshFeature) {
-        if (0..3).all(|k| self.sigma(t, k, c) > 0.0) {
-            let n = self.normal[t];
-            let h = dot3(&(c - self.x[self.tris[t][0] as usize]), &n);
-            return (c - n * h, MeshFeature::Face(t as u32));
-        }
-        let mut best = (Vec3::zeros(), MeshFeature::Face(t as u32), f64::INFINITY);
-        for k in 0..3 {
-            let e = self.tri_edges[t][k];
-            let [a, b] = self.edges[e as usize];
-            let (xa, xb) = (self.x[a as usize], self.x[b as usize]);
-            let de = xb - xa;
-            let s = dot3(&(c - xa), &de) / dot3(&de, &de);
-            let (p, f) = if s <= 0.0 {
-                (xa, MeshFeature::Vertex(a))
-            } else if s >= 1.0 {
-                (xb, MeshFeature::Vertex(b))
-            } else {
-                (xa + de * s, MeshFeature::Edge(e))
-            };
-            let d = (c - p).norm_squared();
-            if d < best.2 {
-                best = (p, f, d);
-            }
-        }
-        (best.0, best.1)
     }
 }

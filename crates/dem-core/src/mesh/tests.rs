@@ -463,6 +463,7 @@ proptest! {
         seed in 0u64..1_000_000,
         cx in 0.05f64..0.95, cy in 0.05f64..0.95, cz in -0.3f64..0.3,
         r in 0.02f64..0.3, skin in 0.0f64..0.05, rot in -3.0f64..3.0,
+        dx in -1.0f64..1.0, dy in -1.0f64..1.0, dz in -1.0f64..1.0,
     ) {
         let n = 6;
         let (mut v, t) = grid_plane(n, 1.0);
@@ -482,12 +483,21 @@ proptest! {
         // edges and vertices, gives the same contacts.
         let mut cands = Vec::new();
         m.candidates_into(c, r + 2.0 * skin + 0.01, &mut cands);
-        let (mut edges, mut verts, mut local) = (Vec::new(), Vec::new(), Vec::new());
-        m.candidate_features(&cands, &mut edges, &mut verts, &mut local);
-        let f = Features { edges: &edges, verts: &verts, local: &local };
         let mut among = Vec::new();
         let mut scratch = MeshScratch::default();
-        m.contacts_among(c, r, skin, &cands, f, &mut scratch, &mut among);
+        m.contacts_among(c, r, skin, &cands, None, &mut scratch, &mut among);
+        prop_assert_eq!(&among, &got);
+        // The same with the candidates' distances from a reference centre up to 0.02 away
+        // (the rebuild's), which let the query skip those that cannot be in reach.
+        let away = [dx, dy, dz].map(|x| 0.02 * x / 3f64.sqrt());
+        let cref = [c[0] + away[0], c[1] + away[1], c[2] + away[2]];
+        let mut cands = Vec::new();
+        m.candidates_into(cref, r + skin + 0.021, &mut cands);
+        let mut dist = Vec::new();
+        let centre = m.distances_into(cref, &cands, &mut dist);
+        let least = dist.iter().copied().fold(f64::INFINITY, f64::min);
+        let reach = Some(PairReach { centre, least, dist: &dist });
+        m.contacts_among(c, r, skin, &cands, reach, &mut scratch, &mut among);
         prop_assert_eq!(&among, &got);
         let (dmin, per) = brute(&m, c);
         if dmin > r + skin {

@@ -115,7 +115,7 @@ impl Model {
             resort(a, bb);
         });
         crate::for_each_mesh_array!(self.mesh_contacts, |a, L| {
-            a.renumber_balls(&inv, &self.meshes);
+            a.renumber_balls(&inv);
         });
         self.rebuild_id_index();
     }

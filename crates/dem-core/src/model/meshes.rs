@@ -199,7 +199,7 @@ impl Model {
             };
             new.push(&self.table.rows[r as usize].props, (i, k), r, &pair, cands);
         }
-        new.replace(&mut self.mesh_contacts, &self.meshes);
+        new.replace(&mut self.mesh_contacts, &self.meshes, &self.balls.pos);
     }
 }
 

@@ -413,7 +413,7 @@ impl Model {
             }
         });
         crate::for_each_mesh_array!(self.mesh_contacts, |a, L| {
-            a.renumber_balls(&map, &self.meshes);
+            a.renumber_balls(&map);
         });
         self.rebuild_id_index();
         self.after_contacts_changed();
