@@ -414,6 +414,14 @@ class Model:
     @property
     def wall_names(self) -> list[str]:
         """The wall names, in creation order."""
+    def remove_wall(self, name: str) -> dict[str, Any]:
+        """Remove wall ``name`` with its contacts and its servo; return it as a dict (the fields of a
+        scenario's ``[[walls]]`` entry: ``name``, ``group``, ``shape``, ``velocity``, ``area``, ...).
+
+        The other walls keep their order; a wall whose area followed the removed one (a vessel's
+        face) keeps the area it has now. Mesh walls are not walls here: an unknown name raises
+        :class:`ConfigError`.
+        """
     def set_wall_velocity(self, name: str, v: _Vec3, radial: float = 0.0) -> None:
         """Set a wall's velocity (m/s) and, for a cylinder, its radial velocity (m/s)."""
     def add_mesh_wall(
@@ -441,6 +449,30 @@ class Model:
         about: _Vec3 | None = None,
     ) -> None:
         """Set a mesh wall's velocity (m/s) and angular velocity (rad/s) about a point (m)."""
+    def set_mesh_servo(
+        self,
+        name: str,
+        axis: _Vec3,
+        target_force: float,
+        gain: float | None = None,
+        max_velocity: float | None = None,
+    ) -> None:
+        """Put mesh wall ``name`` under force control: it translates along ``axis`` (the direction it
+        presses in; non-zero) until the balls push back along it with ``target_force`` (N,
+        compression positive).
+
+        ``gain`` is the relaxation factor α in (0, 1], ``max_velocity`` caps the speed (m/s);
+        ``None``: the core's default (gain 0.5, 1 m/s), as a scenario stage's ``mesh_servos`` entry
+        with the keys left out. Replaces any servo the mesh had; its angular velocity is kept. Bad
+        values raise :class:`ConfigError` naming ``mesh_servo.<field>``.
+        """
+    def remove_mesh_servo(self, name: str) -> bool:
+        """Remove the servo of mesh wall ``name`` (it keeps its last velocity); return whether there
+        was one. An unknown mesh raises :class:`ConfigError`."""
+    @property
+    def mesh_servos(self) -> list[dict[str, Any]]:
+        """The mesh servos in the order they were set: dicts of ``mesh``, ``axis``, ``target_force``
+        (N), ``gain``, ``max_velocity`` (m/s), ``enabled``."""
     def mesh_load(self, name: str) -> dict[str, Any]:
         """Force, moment (about its reference point), normal force and contacts of a mesh wall."""
     def mesh_vertices(self, name: str) -> npt.NDArray[np.float64]:

@@ -593,6 +593,16 @@ impl PyModel {
         self.inner.walls().iter().map(|w| w.name.clone()).collect()
     }
 
+    /// Removes wall ``name`` with its contacts and its servo; returns it as a dict (its fields
+    /// as a scenario's ``[[walls]]`` entry: ``name``, ``group``, ``shape``, ``velocity``, ``area``,
+    /// …). The other walls keep their order; a wall whose area followed the removed one (a face
+    /// of a vessel) keeps the area it has now. Mesh walls are not walls here (an unknown name
+    /// raises :class:`ConfigError`).
+    fn remove_wall<'py>(&mut self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        let w = core(|| self.inner.remove_wall(name))?;
+        to_py(py, &w)
+    }
+
     /// Sets a wall's velocity (m/s) and, for a cylinder, its radial velocity (m/s).
     #[pyo3(signature = (name, v, radial = 0.0))]
     fn set_wall_velocity(&mut self, name: &str, v: &Bound<'_, PyAny>, radial: f64) -> PyResult<()> {
@@ -672,6 +682,45 @@ impl PyModel {
             .unwrap_or([0.0; 3]);
         let q = about.map(|q| vec3(q, "about")).transpose()?;
         core(|| self.inner.set_mesh_motion(name, v, w, q))
+    }
+
+    /// Puts mesh wall ``name`` under force control: it translates along ``axis`` (the direction
+    /// in which it presses; non-zero, normalised) until the balls push back along the axis with
+    /// ``target_force`` (N, compression positive). ``gain`` is the relaxation factor α in (0, 1],
+    /// ``max_velocity`` caps the speed (m/s); ``None`` takes dem-core's default
+    /// (``MeshServo::new``: gain 0.5, 1 m/s), the same as a scenario stage's ``mesh_servos`` entry
+    /// with the keys left out. Replaces any servo the mesh had; its angular velocity is kept.
+    #[pyo3(signature = (name, axis, target_force, gain = None, max_velocity = None))]
+    fn set_mesh_servo(
+        &mut self,
+        name: &str,
+        axis: &Bound<'_, PyAny>,
+        target_force: f64,
+        gain: Option<f64>,
+        max_velocity: Option<f64>,
+    ) -> PyResult<()> {
+        let mut s = dem_core::MeshServo::new(name, vec3(axis, "axis")?, target_force);
+        if let Some(g) = gain {
+            s.gain = g;
+        }
+        if let Some(v) = max_velocity {
+            s.max_velocity = v;
+        }
+        core(|| self.inner.set_mesh_servo(s))
+    }
+
+    /// Removes the servo of mesh wall ``name`` (the mesh keeps the velocity the servo last gave
+    /// it); returns whether there was one. An unknown mesh raises :class:`ConfigError`.
+    fn remove_mesh_servo(&mut self, name: &str) -> PyResult<bool> {
+        core(|| self.inner.mesh_index(name))?;
+        Ok(self.inner.remove_mesh_servo(name).is_some())
+    }
+
+    /// The mesh servos, in the order they were set: a list of dicts of ``mesh``, ``axis`` (as
+    /// given), ``target_force`` (N), ``gain``, ``max_velocity`` (m/s) and ``enabled``.
+    #[getter]
+    fn mesh_servos<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.inner.mesh_servos())
     }
 
     /// What the balls did to mesh wall ``name`` in the last cycle: a dict of ``force`` (N) and
