@@ -48,6 +48,12 @@
 //! pebbles = [[-0.6, 0.0, 0.0, 1.0], [0.6, 0.0, 0.0, 1.0]]   # x, y, z, r
 //! diameter = 8e-3                                         # volume-equivalent (m)
 //!
+//! [[clump_templates]]
+//! name = "stone"
+//! mesh = "stone.stl"      # or a closed surface filled with pebbles (relative: to this file)
+//! max_pebbles = 12        # fill options: resolution, coverage, max_pebbles, min_radius
+//! diameter = 10e-3
+//!
 //! [[clumps]]
 //! template = "pair"
 //! origin = [0.025, 0.025, 0.04]
@@ -394,10 +400,9 @@ impl Scenario {
                 f.path = base.join(&f.path);
             }
         }
-        for w in s.mesh_walls.iter_mut() {
-            if let Some(p) = w.file.as_mut()
-                && p.is_relative()
-            {
+        let meshes = s.mesh_walls.iter_mut().filter_map(|w| w.file.as_mut());
+        for p in meshes.chain(s.clump_templates.iter_mut().filter_map(|t| t.mesh.as_mut())) {
+            if p.is_relative() {
                 *p = base.join(&*p);
             }
         }

@@ -41,9 +41,21 @@ pub struct FillOptions {
     /// pebble's ([0, 1); default 0.2).
     pub min_radius: f64,
     /// How the union's mass properties are computed (default: the cap quadrature at relative
-    /// tolerance 1e-6, the accuracy for inertia; many overlapping pebbles make 1e-10
-    /// slow — tens of seconds for 15 pebbles).
+    /// tolerance [`FILL_TOLERANCE`] = 1e-6, the accuracy for inertia; many overlapping
+    /// pebbles make 1e-10 slow — tens of seconds for 15 pebbles).
     pub mass: MassMethod,
+}
+
+/// The relative tolerance of a filled template's mass quadrature when none is given (1e-6; a
+/// template of given pebbles defaults to [`super::DEFAULT_TOLERANCE`], 1e-10).
+pub const FILL_TOLERANCE: f64 = 1e-6;
+
+/// `at.name`, or `name` alone when `at` is empty.
+fn field(at: &str, name: &str) -> String {
+    match at {
+        "" => name.to_string(),
+        _ => format!("{at}.{name}"),
+    }
 }
 
 impl Default for FillOptions {
@@ -53,38 +65,36 @@ impl Default for FillOptions {
             coverage: 0.95,
             max_pebbles: 20,
             min_radius: 0.2,
-            mass: MassMethod::CapQuadrature { tolerance: 1e-6 },
+            mass: MassMethod::CapQuadrature {
+                tolerance: FILL_TOLERANCE,
+            },
         }
     }
 }
 
 impl FillOptions {
-    /// Checks the ranges; `at` names the options in messages.
+    /// Checks the ranges; `at` names the options in messages (may be empty).
     pub fn validate(&self, at: &str) -> Result<()> {
         if !(4..=200).contains(&self.resolution) {
             return Err(Error::invalid(
-                format!("{at}.resolution"),
+                field(at, "resolution"),
                 self.resolution,
                 "must be in [4, 200]",
             ));
         }
         if !(self.coverage > 0.0 && self.coverage <= 1.0) {
             return Err(Error::invalid(
-                format!("{at}.coverage"),
+                field(at, "coverage"),
                 self.coverage,
                 "must be in (0, 1]",
             ));
         }
         if self.max_pebbles == 0 {
-            return Err(Error::invalid(
-                format!("{at}.max_pebbles"),
-                0,
-                "must be >= 1",
-            ));
+            return Err(Error::invalid(field(at, "max_pebbles"), 0, "must be >= 1"));
         }
         if !(self.min_radius >= 0.0 && self.min_radius < 1.0) {
             return Err(Error::invalid(
-                format!("{at}.min_radius"),
+                field(at, "min_radius"),
                 self.min_radius,
                 "must be in [0, 1)",
             ));
@@ -158,7 +168,7 @@ impl ClumpTemplate {
     /// with inscribed pebbles, by the greedy method of [`crate::clump::fill`]'s notes.
     ///
     /// # Errors
-    /// Options out of range (named under `at`); a mesh that is not closed (an edge with one
+    /// Options out of range (named under `at`, which may be empty); a mesh that is not closed (an edge with one
     /// triangle: `at.mesh` names it) or encloses no sample (too thin for the resolution).
     pub fn from_mesh(mesh: &MeshWall, options: &FillOptions, at: &str) -> Result<Filled> {
         options.validate(at)?;
@@ -166,7 +176,7 @@ impl ClumpTemplate {
             if mesh.edge_triangles(e).count() != 2 {
                 let [a, b] = mesh.edge_vertices(e);
                 return Err(Error::invalid(
-                    format!("{at}.mesh"),
+                    field(at, "mesh"),
                     format!("edge {e} (vertices {a}, {b}) has one triangle"),
                     "must be a closed surface (every edge shared by two triangles)",
                 ));
@@ -213,7 +223,7 @@ impl ClumpTemplate {
         }
         if pts.is_empty() {
             return Err(Error::invalid(
-                format!("{at}.resolution"),
+                field(at, "resolution"),
                 options.resolution,
                 "no sample falls inside the mesh: raise the resolution",
             ));
@@ -262,7 +272,7 @@ impl ClumpTemplate {
         }
         if pebbles.is_empty() {
             return Err(Error::invalid(
-                format!("{at}.resolution"),
+                field(at, "resolution"),
                 options.resolution,
                 "every inside sample lies on the surface: raise the resolution",
             ));

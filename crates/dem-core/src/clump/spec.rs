@@ -10,6 +10,15 @@
 //! mass_method = "auto"    # optional: "auto" (default), "cap_quadrature" or "ray_quadrature"
 //! # tolerance = 1e-10     # optional: relative tolerance of the quadratures, in [1e-14, 1e-2]
 //!
+//! [[clump_templates]]
+//! name = "cube"
+//! mesh = "cube.obj"       # instead of pebbles: fill a closed surface (.obj, .stl; relative
+//!                         # paths: to the scenario file) with inscribed pebbles
+//! # resolution = 24       # optional fill options (ClumpTemplate::from_mesh, FillOptions):
+//! # coverage = 0.95       #   sample cells along the longest side [4, 200], covered share (0, 1],
+//! # max_pebbles = 20      #   at most this many pebbles (>= 1), smallest pebble over the first
+//! # min_radius = 0.2      #   [0, 1); diameter, mass_method as above; tolerance default 1e-6
+//!
 //! [[clumps]]
 //! template = "pair"
 //! origin = [0.02, 0.02, 0.01]           # where the template origin goes (m)
@@ -35,15 +44,18 @@
 //! of the same cloud (clouds do not see each other nor other bodies, as ball clouds), then gives
 //! each a uniformly random orientation ([`crate::rng::Rng::rotation`], Shoemake's method).
 
+use super::fill::{FILL_TOLERANCE, FillOptions, Filled};
 use super::{ClumpTemplate, DEFAULT_TOLERANCE, MassMethod, Pebble};
 use crate::error::{Error, Result, check_finite3, check_positive};
 use crate::generate::place_without_overlap;
 use crate::math::v3;
+use crate::mesh::{MeshWall, WeldTolerance};
 use crate::model::{ClumpSpec, Model};
 use crate::rng::Rng;
 use nalgebra::{Quaternion, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// How a template's mass properties are found, by name (see [`MassMethod`]).
@@ -106,6 +118,26 @@ pub(crate) fn under(at: &str) -> impl Fn(Error) -> Error + '_ {
     }
 }
 
+/// `at.name`, or `name` alone when `at` is empty.
+fn field(at: &str, name: &str) -> String {
+    match at {
+        "" => name.to_string(),
+        _ => format!("{at}.{name}"),
+    }
+}
+
+/// Checks a quadrature tolerance given by the user, naming `at.tolerance`.
+fn check_tolerance(at: &str, tolerance: Option<f64>) -> Result<()> {
+    match tolerance {
+        Some(t) if !(t.is_finite() && (1e-14..=1e-2).contains(&t)) => Err(Error::invalid(
+            field(at, "tolerance"),
+            t,
+            "must be in [1e-14, 1e-2]",
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// A template from rows `[x, y, z, r]` (template axes, m), optionally scaled to the
 /// volume-equivalent `diameter` (m). Errors name `at.pebbles[k].radius`, `at.diameter`,
 /// `at.tolerance` (`at` may be empty).
@@ -116,23 +148,11 @@ pub fn template_from_rows(
     tolerance: Option<f64>,
     at: &str,
 ) -> Result<ClumpTemplate> {
-    let field = |f: &str| match at {
-        "" => f.to_string(),
-        _ => format!("{at}.{f}"),
-    };
     if let Some(d) = diameter {
-        check_positive(&field("diameter"), d)?;
+        check_positive(&field(at, "diameter"), d)?;
     }
     // Checked here, not only where a quadrature uses it: one or two pebbles never do.
-    if let Some(t) = tolerance
-        && !(t.is_finite() && (1e-14..=1e-2).contains(&t))
-    {
-        return Err(Error::invalid(
-            field("tolerance"),
-            t,
-            "must be in [1e-14, 1e-2]",
-        ));
-    }
+    check_tolerance(at, tolerance)?;
     let rows = pebbles
         .iter()
         .map(|p| Pebble::new([p[0], p[1], p[2]], p[3]))
@@ -144,35 +164,183 @@ pub fn template_from_rows(
     }
 }
 
-/// A named clump template of a scenario (`[[clump_templates]]`).
+/// The fill options of a template from a mesh as given (a scenario's keys, Python's keywords);
+/// each `None` takes [`FillOptions`]' default. The counts are signed so that a negative one is
+/// named with its range like any other value out of range.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FillKeys {
+    /// Sample cells along the bounding box's longest side, [4, 200] (default 24).
+    pub resolution: Option<i64>,
+    /// Covered share of the inside samples to stop at, (0, 1] (default 0.95).
+    pub coverage: Option<f64>,
+    /// At most this many pebbles, >= 1 (default 20).
+    pub max_pebbles: Option<i64>,
+    /// Smallest pebble radius over the first's, [0, 1) (default 0.2).
+    pub min_radius: Option<f64>,
+}
+
+impl FillKeys {
+    /// The options, the union's mass by `method` at `tolerance` (default [`FILL_TOLERANCE`],
+    /// 1e-6; `"auto"` is the cap quadrature), validated: errors name `at.<key>` (`at` may be
+    /// empty).
+    pub fn options(
+        &self,
+        method: MassMethodName,
+        tolerance: Option<f64>,
+        at: &str,
+    ) -> Result<FillOptions> {
+        let d = FillOptions::default();
+        let count = |name: &str, v: Option<i64>, default: usize, allowed: &str| match v {
+            None => Ok(default),
+            Some(n) => usize::try_from(n).map_err(|_| Error::invalid(field(at, name), n, allowed)),
+        };
+        check_tolerance(at, tolerance)?;
+        let t = tolerance.unwrap_or(FILL_TOLERANCE);
+        let o = FillOptions {
+            resolution: count(
+                "resolution",
+                self.resolution,
+                d.resolution,
+                "must be in [4, 200]",
+            )?,
+            coverage: self.coverage.unwrap_or(d.coverage),
+            max_pebbles: count(
+                "max_pebbles",
+                self.max_pebbles,
+                d.max_pebbles,
+                "must be >= 1",
+            )?,
+            min_radius: self.min_radius.unwrap_or(d.min_radius),
+            mass: match method {
+                MassMethodName::RayQuadrature => MassMethod::RayQuadrature { tolerance: t },
+                MassMethodName::Auto | MassMethodName::CapQuadrature => {
+                    MassMethod::CapQuadrature { tolerance: t }
+                }
+            },
+        };
+        o.validate(at)?;
+        Ok(o)
+    }
+
+    /// The keys that are given, by name.
+    fn given(&self) -> impl Iterator<Item = &'static str> {
+        [
+            ("resolution", self.resolution.is_some()),
+            ("coverage", self.coverage.is_some()),
+            ("max_pebbles", self.max_pebbles.is_some()),
+            ("min_radius", self.min_radius.is_some()),
+        ]
+        .into_iter()
+        .filter_map(|(k, given)| given.then_some(k))
+    }
+}
+
+/// A template filling the closed surface `mesh` with inscribed pebbles
+/// ([`ClumpTemplate::from_mesh`] with `options`, e.g. from [`FillKeys::options`]), then scaled
+/// to the volume-equivalent `diameter` (m) when given ([`Filled::mesh_volume`] scaled with it).
+/// Errors name `at.diameter`, `at.<option>`, `at.mesh` (`at` may be empty).
+pub fn template_from_mesh(
+    mesh: &MeshWall,
+    options: &FillOptions,
+    diameter: Option<f64>,
+    at: &str,
+) -> Result<Filled> {
+    if let Some(d) = diameter {
+        check_positive(&field(at, "diameter"), d)?;
+    }
+    let mut f = ClumpTemplate::from_mesh(mesh, options, at)?;
+    if let Some(d) = diameter {
+        let s = d / f.template.equivalent_diameter();
+        f.template = f.template.scaled(s).map_err(under(at))?;
+        f.mesh_volume *= s * s * s;
+    }
+    Ok(f)
+}
+
+/// A named clump template of a scenario (`[[clump_templates]]`): pebbles, or a closed surface
+/// mesh filled with pebbles (exactly one of the two).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ClumpTemplateSpec {
     /// Name, unique among the templates.
     pub name: String,
-    /// Pebbles as `[x, y, z, r]` in the template axes (m); radii > 0.
-    pub pebbles: Vec<[f64; 4]>,
+    /// Pebbles as `[x, y, z, r]` in the template axes (m); radii > 0. Give this or `mesh`.
+    #[serde(default)]
+    pub pebbles: Option<Vec<[f64; 4]>>,
+    /// A closed surface mesh (`.obj`, `.stl`; relative paths: to the scenario file) filled with
+    /// inscribed pebbles ([`ClumpTemplate::from_mesh`]), in its own frame as the template axes.
+    /// Give this or `pebbles`.
+    #[serde(default)]
+    pub mesh: Option<PathBuf>,
+    /// With `mesh`: sample cells along the longest side, [4, 200] (default 24).
+    #[serde(default)]
+    pub resolution: Option<i64>,
+    /// With `mesh`: stop once this share of the inside samples is covered, (0, 1] (default
+    /// 0.95).
+    #[serde(default)]
+    pub coverage: Option<f64>,
+    /// With `mesh`: at most this many pebbles, >= 1 (default 20).
+    #[serde(default)]
+    pub max_pebbles: Option<i64>,
+    /// With `mesh`: stop when the largest remaining inscribed radius is below this fraction of
+    /// the first pebble's, [0, 1) (default 0.2).
+    #[serde(default)]
+    pub min_radius: Option<f64>,
     /// Scale the template to this volume-equivalent diameter (m), (6 V / π)^{1/3}.
     #[serde(default)]
     pub diameter: Option<f64>,
     /// How the mass properties of the union are found (default `"auto"`).
     #[serde(default)]
     pub mass_method: MassMethodName,
-    /// Relative tolerance of the quadratures, in [1e-14, 1e-2] (default 1e-10).
+    /// Relative tolerance of the quadratures, in [1e-14, 1e-2] (default 1e-10; with `mesh`,
+    /// 1e-6).
     #[serde(default)]
     pub tolerance: Option<f64>,
 }
 
 impl ClumpTemplateSpec {
+    /// The fill options as given.
+    pub fn fill_keys(&self) -> FillKeys {
+        FillKeys {
+            resolution: self.resolution,
+            coverage: self.coverage,
+            max_pebbles: self.max_pebbles,
+            min_radius: self.min_radius,
+        }
+    }
+
     /// The template; `at` names the entry in errors.
     pub fn build(&self, at: &str) -> Result<ClumpTemplate> {
-        template_from_rows(
-            &self.pebbles,
-            self.diameter,
-            self.mass_method,
-            self.tolerance,
-            at,
-        )
+        match (&self.pebbles, &self.mesh) {
+            (Some(pebbles), None) => {
+                if let Some(k) = self.fill_keys().given().next() {
+                    return Err(Error::invalid(
+                        field(at, k),
+                        "given",
+                        "is a fill option: only with `mesh`, not with `pebbles`",
+                    ));
+                }
+                template_from_rows(pebbles, self.diameter, self.mass_method, self.tolerance, at)
+            }
+            (None, Some(path)) => {
+                // The options are checked before the file is read.
+                let o = self
+                    .fill_keys()
+                    .options(self.mass_method, self.tolerance, at)?;
+                let mesh = MeshWall::read(path, WeldTolerance::default())?;
+                Ok(template_from_mesh(&mesh, &o, self.diameter, at)?.template)
+            }
+            (Some(_), Some(_)) => Err(Error::invalid(
+                field(at, "mesh"),
+                "given with pebbles",
+                "give either `pebbles` or `mesh`, not both",
+            )),
+            (None, None) => Err(Error::invalid(
+                field(at, "pebbles"),
+                "none",
+                "give `pebbles` (rows x, y, z, r) or `mesh` (a closed surface file)",
+            )),
+        }
     }
 }
 

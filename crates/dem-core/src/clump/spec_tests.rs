@@ -210,3 +210,126 @@ fn bad_scenario_clumps_name_the_field() {
         assert!(e.contains(&want), "{text}\n→ {e}\nwanted {want}");
     }
 }
+
+/// A unit cube [0, 1]³ as OBJ text (the triangles of `fill.rs`'s test cuboid, 1-based).
+const CUBE_OBJ: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\
+f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+
+/// A fresh folder under the system's temporary one.
+fn temp_dir(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("pavegrid-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// `mesh = "cube.obj"` (relative to the scenario file) gives the pebbles and mass properties of
+/// `ClumpTemplate::from_mesh` on the same file with the same options, to the bit; `diameter`
+/// scales that template; a clump of it weighs density × the union's volume.
+#[test]
+fn a_scenario_template_from_a_mesh_is_from_mesh_on_the_same_file() {
+    use crate::clump::FillOptions;
+    use crate::mesh::{MeshWall, WeldTolerance};
+    let dir = temp_dir("mesh-template");
+    std::fs::write(dir.join("cube.obj"), CUBE_OBJ).unwrap();
+    let text = "[[clump_templates]]\nname = \"cube\"\nmesh = \"cube.obj\"\nmax_pebbles = 6\ncoverage = 0.9\n\n\
+[[clump_templates]]\nname = \"small\"\nmesh = \"cube.obj\"\nmax_pebbles = 6\ncoverage = 0.9\ndiameter = 5e-3\n\n\
+[[clumps]]\ntemplate = \"small\"\norigin = [0.0, 0.0, 0.0]\ndensity = 2650.0\n";
+    let path = dir.join("s.toml");
+    std::fs::write(&path, text).unwrap();
+    let s = Scenario::from_file(&path).unwrap();
+    assert_eq!(
+        s.clump_templates[0].mesh.as_deref(),
+        Some(&*dir.join("cube.obj"))
+    );
+    let t = s.clump_templates[0].build("t").unwrap();
+    let mesh = MeshWall::read(&dir.join("cube.obj"), WeldTolerance::default()).unwrap();
+    let opts = FillOptions {
+        max_pebbles: 6,
+        coverage: 0.9,
+        ..FillOptions::default()
+    };
+    let want = super::ClumpTemplate::from_mesh(&mesh, &opts, "t").unwrap();
+    assert_eq!(t.pebbles(), want.template.pebbles());
+    assert_eq!(t.mass_properties(), want.template.mass_properties());
+    assert_eq!(t.pebbles().len(), 6);
+    // The fill's own mass method by default: the cap quadrature at 1e-6.
+    assert_eq!(t.mass_properties().source, super::MassSource::CapQuadrature);
+    let small = s.clump_templates[1].build("t").unwrap();
+    assert!((small.equivalent_diameter() - 5e-3).abs() < 1e-15);
+    let scale = small.pebbles()[0].radius / t.pebbles()[0].radius;
+    assert!((scale - 5e-3 / t.equivalent_diameter()).abs() < 1e-15 * scale);
+    let m = s.build().unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(m.clump_count(), 1);
+    assert_eq!(m.ball_count(), 6);
+    let mass = m.clump(m.clump_ids()[0]).unwrap().mass();
+    let v = small.mass_properties().volume;
+    assert!((mass - 2650.0 * v).abs() < 1e-14 * mass, "{mass}");
+}
+
+/// A mesh template's bad entries name the field: both or neither of `pebbles` and `mesh`, a
+/// fill option with pebbles, each fill option out of range, a missing file (named).
+#[test]
+fn bad_mesh_templates_name_the_field() {
+    let dir = temp_dir("bad-mesh-template");
+    std::fs::write(dir.join("cube.obj"), CUBE_OBJ).unwrap();
+    let cube = dir.join("cube.obj").display().to_string();
+    let mesh = |extra: &str| format!("[[clump_templates]]\nname = \"c\"\nmesh = {cube:?}\n{extra}");
+    let cases = [
+        (
+            mesh("pebbles = [[0.0, 0.0, 0.0, 1.0]]\n"),
+            "clump_templates[0].mesh = given with pebbles: give either `pebbles` or `mesh`, not both".to_string(),
+        ),
+        (
+            "[[clump_templates]]\nname = \"c\"\ndiameter = 1.0\n".into(),
+            "clump_templates[0].pebbles = none: give `pebbles` (rows x, y, z, r) or `mesh`".into(),
+        ),
+        (
+            "[[clump_templates]]\nname = \"c\"\npebbles = [[0.0, 0.0, 0.0, 1.0]]\nmax_pebbles = 3\n".into(),
+            "clump_templates[0].max_pebbles = given: is a fill option: only with `mesh`".into(),
+        ),
+        (mesh("resolution = 3\n"), "clump_templates[0].resolution = 3: must be in [4, 200]".into()),
+        (mesh("resolution = 201\n"), "clump_templates[0].resolution = 201: must be in [4, 200]".into()),
+        (mesh("resolution = -5\n"), "clump_templates[0].resolution = -5: must be in [4, 200]".into()),
+        (mesh("coverage = 0.0\n"), "clump_templates[0].coverage = 0: must be in (0, 1]".into()),
+        (mesh("coverage = 1.5\n"), "clump_templates[0].coverage = 1.5: must be in (0, 1]".into()),
+        (mesh("max_pebbles = 0\n"), "clump_templates[0].max_pebbles = 0: must be >= 1".into()),
+        (mesh("max_pebbles = -1\n"), "clump_templates[0].max_pebbles = -1: must be >= 1".into()),
+        (mesh("min_radius = 1.0\n"), "clump_templates[0].min_radius = 1: must be in [0, 1)".into()),
+        (mesh("min_radius = -0.1\n"), "clump_templates[0].min_radius = -0.1: must be in [0, 1)".into()),
+        (mesh("tolerance = 1.0\n"), "clump_templates[0].tolerance = 1: must be in [1e-14, 1e-2]".into()),
+        (mesh("diameter = -1.0\n"), "clump_templates[0].diameter = -1: must be finite and > 0".into()),
+        (mesh("weld = 1.0\n"), "unknown field `weld`".into()),
+        (
+            "[[clump_templates]]\nname = \"c\"\nmesh = \"/nonexistent/stone.stl\"\n".into(),
+            "/nonexistent/stone.stl".into(),
+        ),
+    ];
+    for (text, want) in cases {
+        let e = scenario(&text)
+            .and_then(|s| s.validate())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(&want), "{text}\n→ {e}\nwanted {want}");
+    }
+    // An open surface (the cube less its top) is named as the template's mesh.
+    let open: String = CUBE_OBJ
+        .lines()
+        .filter(|l| *l != "f 5 6 7" && *l != "f 5 7 8")
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(dir.join("open.obj"), open).unwrap();
+    let text = format!(
+        "[[clump_templates]]\nname = \"c\"\nmesh = {:?}\n",
+        dir.join("open.obj").display().to_string()
+    );
+    let e = scenario(&text)
+        .and_then(|s| s.validate())
+        .unwrap_err()
+        .to_string();
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(
+        e.contains("clump_templates[0].mesh") && e.contains("closed surface"),
+        "{e}"
+    );
+}
