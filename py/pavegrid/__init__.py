@@ -39,6 +39,7 @@ from pavegrid._core import (
     UnstableError,
     __version__,
     cli_main,
+    clump_template_from_mesh,
     clump_template_mass,
 )
 
@@ -53,6 +54,7 @@ __all__ = [
     "UnstableError",
     "__version__",
     "cli_main",
+    "clump_template_from_mesh",
     "clump_template_mass",
     "errors",
     "geogrid",

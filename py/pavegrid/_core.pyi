@@ -27,6 +27,7 @@ __all__ = [
     "UnstableError",
     "__version__",
     "cli_main",
+    "clump_template_from_mesh",
     "clump_template_mass",
     "geogrid_asm",
     "geogrid_build",
@@ -315,7 +316,7 @@ class Model:
     # clumps
     def add_clump(
         self,
-        pebbles: npt.ArrayLike,
+        pebbles: npt.ArrayLike | Mapping[str, Any],
         density: float,
         origin: _Vec3,
         orientation: npt.ArrayLike | None = (1.0, 0.0, 0.0, 0.0),
@@ -331,9 +332,12 @@ class Model:
 
         Parameters
         ----------
-        pebbles : array_like, shape (n, 4)
+        pebbles : array_like, shape (n, 4), or dict
             x, y, z, r of each pebble in the template's axes (m); the mass and inertia are those
-            of their union (see :func:`clump_template_mass`).
+            of their union (see :func:`clump_template_mass`). Or a template dict as
+            :func:`clump_template_mass` or :func:`clump_template_from_mesh` return: its
+            ``pebbles`` with its ``volume``, ``centroid`` and ``inertia_per_density`` as given (no
+            new quadrature; leave ``mass_method`` and ``tolerance`` out).
         density : float
             Density (kg/m³), > 0.
         origin : array_like, shape (3,)
@@ -355,7 +359,7 @@ class Model:
         """
     def add_clumps(
         self,
-        pebbles: npt.ArrayLike,
+        pebbles: npt.ArrayLike | Mapping[str, Any],
         density: float,
         origins: npt.ArrayLike,
         orientations: npt.ArrayLike | None = None,
@@ -579,7 +583,7 @@ def cli_main(argv: list[str]) -> int:
     """Run the ``pavegrid`` command line (``argv[0]`` is the program name); return its exit status."""
 
 def clump_template_mass(
-    pebbles: npt.ArrayLike,
+    pebbles: npt.ArrayLike | Mapping[str, Any],
     diameter: float | None = None,
     mass_method: Literal["auto", "cap_quadrature", "ray_quadrature"] = "auto",
     tolerance: float | None = None,
@@ -595,7 +599,41 @@ def clump_template_mass(
     m⁵, (3, 3)), ``principal_moments`` (m⁵, ascending), ``principal_axes`` (principal frame to
     template axes, (w, x, y, z)), ``equivalent_diameter`` (m), ``bounding_radius`` (m, about the
     centroid), ``pebbles`` (the table used, scaled, (n, 4)), ``source`` and ``error_estimate``
-    (m⁵).
+    (m⁵). The dict can be passed back as ``pebbles`` (here or to :meth:`Model.add_clump`); its
+    mass properties are then taken as given.
+    """
+
+def clump_template_from_mesh(
+    path: _Path | None = None,
+    *,
+    vertices: npt.ArrayLike | None = None,
+    triangles: npt.ArrayLike | None = None,
+    resolution: int | None = None,
+    coverage: float | None = None,
+    max_pebbles: int | None = None,
+    min_radius: float | None = None,
+    diameter: float | None = None,
+    mass_method: Literal["auto", "cap_quadrature", "ray_quadrature"] = "auto",
+    tolerance: float | None = None,
+    weld_tolerance: float | None = None,
+) -> dict[str, Any]:
+    """A clump template filling a closed surface mesh with inscribed pebbles (greedy, largest first).
+
+    The mesh is a file (``path``: .stl or .obj) or ``vertices`` (n, 3) and ``triangles`` (m, 3), in
+    its own frame (the template axes); vertices closer than ``weld_tolerance`` (m; default 1e-7 of
+    the bounding-box diagonal) are welded. Fill options, ``None`` for the core's default:
+    ``resolution``, sample cells along the longest side, [4, 200] (24); ``coverage``, the covered
+    share of the inside samples to stop at, (0, 1] (0.95); ``max_pebbles`` >= 1 (20);
+    ``min_radius``, the smallest pebble radius over the first's, [0, 1) (0.2). ``diameter`` scales
+    the template to that volume-equivalent diameter (m). The union's mass by ``mass_method``
+    (``"auto"``: the cap quadrature) at ``tolerance`` (default 1e-6). The same as a scenario's
+    ``[[clump_templates]]`` with ``mesh = ...``.
+
+    Returns the dict of :func:`clump_template_mass` plus ``covered`` (share of the inside samples
+    covered), ``volume_ratio`` (the union's volume over the mesh's, <= 1), ``mesh_volume`` (m³,
+    scaled with ``diameter``) and ``samples`` (inside samples used). Pass it as ``pebbles`` to
+    :meth:`Model.add_clump` / :meth:`Model.add_clumps`. Bad options raise :class:`ConfigError`
+    naming the keyword; an open mesh names ``mesh``; a missing file raises :class:`FileError`.
     """
 
 # ------------------------------------------------------------------------------------------------ lea

@@ -1,16 +1,19 @@
-//! Clumps at the Python edge: pebble tables in, templates through dem-core's
-//! [`template_from_rows`] (the same path as a scenario's `[[clump_templates]]`), a clump's state
-//! and a template's mass properties out as dicts. `Model`'s clump methods (`model.rs`) call these.
+//! Clumps at the Python edge: pebble tables (or template dicts) in, templates through dem-core's
+//! [`template_from_rows`] and [`template_from_mesh`] (the same paths as a scenario's
+//! `[[clump_templates]]`), a clump's state and a template's mass properties out as dicts.
+//! `Model`'s clump methods (`model.rs`) call these.
 
-use crate::convert::{array_n3, array_rows, as_f64_array, shape_text};
-use crate::error::{core, invalid};
-use dem_core::clump::spec::{MassMethodName, template_from_rows};
-use dem_core::clump::{ClumpBody, ClumpTemplate, MassSource};
+use crate::convert::{array_n3, array_rows, as_f64_array, index_triples, shape_text, vec3, vec3s};
+use crate::error::{core, invalid, released};
+use dem_core::clump::spec::{FillKeys, MassMethodName, template_from_mesh, template_from_rows};
+use dem_core::clump::{ClumpBody, ClumpTemplate, MassSource, Pebble};
 use dem_core::math::arr;
+use dem_core::mesh::MeshWallSpec;
 use dem_core::{ClumpSpec, Error};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// Rows of four numbers, `(n, 4)` (or one row as `(4,)`).
@@ -45,15 +48,94 @@ fn quaternions(obj: &Bound<'_, PyAny>, name: &str, n: usize) -> PyResult<Vec<[f6
     }
 }
 
-/// A template from a pebble table `(n, 4)` (x, y, z, r in template axes, m), scaled to the
-/// volume-equivalent `diameter` when given. Errors name `pebbles[k].radius`, `diameter`,
-/// `mass_method`, `tolerance`.
+/// The keys of a template dict that [`given_template`] reads (the others are derived figures).
+const TEMPLATE_KEYS: [&str; 4] = ["pebbles", "volume", "centroid", "inertia_per_density"];
+
+/// A template from a template dict (as `clump_template_mass` and `clump_template_from_mesh`
+/// return): its `pebbles` and its mass properties as given (`volume`, `centroid`,
+/// `inertia_per_density` per unit density), so a template round-trips without a new
+/// quadrature. Errors name `pebbles[<key>]`.
+fn given_template(d: &Bound<'_, PyDict>) -> PyResult<ClumpTemplate> {
+    let mut got = Vec::with_capacity(4);
+    for k in TEMPLATE_KEYS {
+        match d.get_item(k)? {
+            Some(v) => got.push(v),
+            None => {
+                return Err(invalid(
+                    "pebbles",
+                    format!("a dict without {k:?}"),
+                    format!(
+                        "must be a pebble table (n, 4) or a template dict with the keys {}",
+                        TEMPLATE_KEYS.join(", ")
+                    ),
+                ));
+            }
+        }
+    }
+    let rows = rows4(&got[0], "pebbles[\"pebbles\"]")?;
+    let volume: f64 = got[1].extract().map_err(|_| {
+        invalid(
+            "pebbles[\"volume\"]",
+            got[1].to_string(),
+            "must be a number (m³)",
+        )
+    })?;
+    let centroid = vec3(&got[2], "pebbles[\"centroid\"]")?;
+    let j = vec3s(&got[3], "pebbles[\"inertia_per_density\"]")?;
+    let j: [[f64; 3]; 3] = j.try_into().map_err(|j: Vec<[f64; 3]>| {
+        invalid(
+            "pebbles[\"inertia_per_density\"]",
+            format!("shape ({}, 3)", j.len()),
+            "must have shape (3, 3)",
+        )
+    })?;
+    let pebbles = rows
+        .iter()
+        .map(|p| Pebble::new([p[0], p[1], p[2]], p[3]))
+        .collect();
+    core(|| {
+        ClumpTemplate::with_given_mass(pebbles, volume, centroid, j).map_err(|e| match e {
+            Error::InvalidParameter {
+                field,
+                value,
+                allowed,
+            } => Error::InvalidParameter {
+                field: format!("pebbles[{field:?}]"),
+                value,
+                allowed,
+            },
+            e => e,
+        })
+    })
+}
+
+/// A template from a pebble table `(n, 4)` (x, y, z, r in template axes, m), or from a template
+/// dict (see [`given_template`]; then `mass_method` must be `"auto"` and `tolerance` `None`),
+/// scaled to the volume-equivalent `diameter` when given. Errors name `pebbles[k].radius`,
+/// `diameter`, `mass_method`, `tolerance`.
 pub(crate) fn template(
     pebbles: &Bound<'_, PyAny>,
     diameter: Option<f64>,
     mass_method: &str,
     tolerance: Option<f64>,
 ) -> PyResult<ClumpTemplate> {
+    if let Ok(d) = pebbles.cast::<PyDict>() {
+        let why = "must be left out with a template dict (its mass properties are given)";
+        if mass_method != "auto" {
+            return Err(invalid("mass_method", format!("{mass_method:?}"), why));
+        }
+        if let Some(t) = tolerance {
+            return Err(invalid("tolerance", t, why));
+        }
+        let t = given_template(d)?;
+        return match diameter {
+            None => Ok(t),
+            Some(dm) => core(|| {
+                dem_core::error::check_positive("diameter", dm)?;
+                t.scaled_to_diameter(dm)
+            }),
+        };
+    }
     let rows = rows4(pebbles, "pebbles")?;
     core(|| {
         let method = MassMethodName::from_name("mass_method", mass_method)?;
@@ -177,6 +259,11 @@ fn clump_template_mass<'py>(
     tolerance: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let t = template(pebbles, diameter, mass_method, tolerance)?;
+    template_dict(py, &t)
+}
+
+/// A template as the dict `clump_template_mass` returns (which `add_clump` takes back).
+fn template_dict<'py>(py: Python<'py>, t: &ClumpTemplate) -> PyResult<Bound<'py, PyDict>> {
     let mp = t.mass_properties();
     let d = PyDict::new(py);
     d.set_item("volume", mp.volume)?;
@@ -199,10 +286,7 @@ fn clump_template_mass<'py>(
         PyArray1::from_vec(py, vec![q.w, q.i, q.j, q.k]),
     )?;
     d.set_item("equivalent_diameter", t.equivalent_diameter())?;
-    d.set_item(
-        "bounding_radius",
-        dem_core::clump::spec::bounding_radius(&t),
-    )?;
+    d.set_item("bounding_radius", dem_core::clump::spec::bounding_radius(t))?;
     d.set_item(
         "pebbles",
         array_rows(
@@ -223,7 +307,77 @@ fn clump_template_mass<'py>(
     Ok(d)
 }
 
+/// A clump template filling a closed surface mesh with inscribed pebbles (dem-core's
+/// ``ClumpTemplate::from_mesh``, the same path as a scenario's ``[[clump_templates]]`` with
+/// ``mesh = ...``), in the mesh's own frame as the template axes.
+///
+/// The mesh is a file (``path``: ``.stl`` or ``.obj``) or ``vertices`` (n, 3) and ``triangles``
+/// (m, 3), its vertices welded within ``weld_tolerance`` (default 1e-7 of the bounding-box
+/// diagonal). Fill options (``None``: the core's default): ``resolution``, sample cells along the
+/// longest side in [4, 200] (24); ``coverage``, the covered share of the inside samples to stop
+/// at, in (0, 1] (0.95); ``max_pebbles`` >= 1 (20); ``min_radius``, the smallest pebble over the
+/// first, in [0, 1) (0.2). ``diameter`` scales the result to that volume-equivalent diameter (m).
+/// The union's mass by ``mass_method`` (``"auto"`` is the cap quadrature) at ``tolerance``
+/// (default 1e-6).
+///
+/// Returns the dict of :func:`clump_template_mass` (``pebbles`` (n, 4), ``volume``,
+/// ``centroid``, ``inertia_per_density``, ...) plus what the filling achieved: ``covered`` (share
+/// of the inside samples covered), ``volume_ratio`` (the union's volume over the mesh's),
+/// ``mesh_volume`` (m³, scaled with ``diameter``) and ``samples`` (inside samples used). Pass
+/// it as ``pebbles`` to :meth:`Model.add_clump` or :meth:`Model.add_clumps`: its mass properties
+/// are used as they are. The GIL is released while it fills.
+#[pyfunction]
+#[pyo3(signature = (path = None, *, vertices = None, triangles = None, resolution = None, coverage = None, max_pebbles = None, min_radius = None, diameter = None, mass_method = "auto", tolerance = None, weld_tolerance = None))]
+#[allow(clippy::too_many_arguments)]
+fn clump_template_from_mesh<'py>(
+    py: Python<'py>,
+    path: Option<PathBuf>,
+    vertices: Option<&Bound<'py, PyAny>>,
+    triangles: Option<&Bound<'py, PyAny>>,
+    resolution: Option<i64>,
+    coverage: Option<f64>,
+    max_pebbles: Option<i64>,
+    min_radius: Option<f64>,
+    diameter: Option<f64>,
+    mass_method: &str,
+    tolerance: Option<f64>,
+    weld_tolerance: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut spec = MeshWallSpec::from_arrays(
+        "mesh",
+        vertices
+            .map(|v| vec3s(v, "vertices"))
+            .transpose()?
+            .unwrap_or_default(),
+        triangles
+            .map(|t| index_triples(t, "triangles"))
+            .transpose()?
+            .unwrap_or_default(),
+    );
+    spec.file = path;
+    spec.weld_tolerance = weld_tolerance;
+    let keys = FillKeys {
+        resolution,
+        coverage,
+        max_pebbles,
+        min_radius,
+    };
+    let f = released(py, || {
+        let method = MassMethodName::from_name("mass_method", mass_method)?;
+        let options = keys.options(method, tolerance, "")?;
+        let mesh = spec.build("mesh")?;
+        template_from_mesh(&mesh, &options, diameter, "")
+    })?;
+    let d = template_dict(py, &f.template)?;
+    d.set_item("covered", f.covered)?;
+    d.set_item("volume_ratio", f.volume_ratio)?;
+    d.set_item("mesh_volume", f.mesh_volume)?;
+    d.set_item("samples", f.samples)?;
+    Ok(d)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(clump_template_mass, m)?)?;
+    m.add_function(wrap_pyfunction!(clump_template_from_mesh, m)?)?;
     Ok(())
 }

@@ -386,7 +386,10 @@ impl PyModel {
     ///
     /// ``pebbles`` is an ``(n, 4)`` array-like of x, y, z, r in the template's axes (m); the mass
     /// and inertia are those of their union (see :func:`clump_template_mass`, which takes the
-    /// same ``diameter``, ``mass_method`` and ``tolerance``). ``diameter`` (m) scales the
+    /// same ``diameter``, ``mass_method`` and ``tolerance``). It may instead be a template dict
+    /// as :func:`clump_template_mass` or :func:`clump_template_from_mesh` return: its
+    /// ``pebbles`` with its ``volume``, ``centroid`` and ``inertia_per_density`` as given (no
+    /// new quadrature; ``mass_method`` and ``tolerance`` left out). ``diameter`` (m) scales the
     /// template to that volume-equivalent diameter. The template's origin goes to ``origin``
     /// (m), turned by ``orientation`` (quaternion (w, x, y, z), normalised); it starts with
     /// ``velocity`` (m/s, of the centre of mass) and ``spin`` (rad/s, global axes). The pebbles

@@ -122,14 +122,16 @@
 //! `py/tests/test_clumps.py`).
 //!
 //! Templates from a closed surface mesh: [`ClumpTemplate::from_mesh`], greedy filling with
-//! inscribed spheres (the method and its accuracy in [`fill`]). Genesis draws clumped grains
+//! inscribed spheres (the method and its accuracy in [`fill`]); in scenario files
+//! `[[clump_templates]]` with `mesh = "x.obj"` and the fill options, from Python
+//! `pavegrid.clump_template_from_mesh`, both through [`spec::template_from_mesh`] (tested in
+//! `spec_tests.rs` and `py/tests/test_clump_mesh.py`). Genesis draws clumped grains
 //! (the triaxial crate's `material.shape`, presets `ag-clump`, `ag-clump-ss20`), each its
 //! template scaled by volume-equivalent diameter.
 //!
 //! What remains:
 //! - [ ] History items for clumps (a clump's position, velocity, spin by id).
 //! - [ ] Density scaling of clumps (refused today).
-//! - [ ] Templates from a mesh in scenario files and Python (Rust only today).
 
 mod body;
 pub mod fill;
