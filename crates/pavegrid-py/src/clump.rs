@@ -100,7 +100,11 @@ fn given_template(d: &Bound<'_, PyDict>) -> PyResult<ClumpTemplate> {
                 value,
                 allowed,
             } => Error::InvalidParameter {
-                field: format!("pebbles[{field:?}]"),
+                // `pebbles[1].radius` is a row of the dict's pebble table; the others its keys.
+                field: match field.strip_prefix("pebbles") {
+                    Some(rest) => format!("pebbles[\"pebbles\"]{rest}"),
+                    None => format!("pebbles[{field:?}]"),
+                },
                 value,
                 allowed,
             },
