@@ -50,8 +50,8 @@ pub struct FillOptions {
 /// template of given pebbles defaults to [`super::DEFAULT_TOLERANCE`], 1e-10).
 pub const FILL_TOLERANCE: f64 = 1e-6;
 
-/// `at.name`, or `name` alone when `at` is empty.
-fn field(at: &str, name: &str) -> String {
+/// `at.name`, or `name` alone when `at` is empty (also [`super::spec`]'s).
+pub(crate) fn field(at: &str, name: &str) -> String {
     match at {
         "" => name.to_string(),
         _ => format!("{at}.{name}"),
@@ -168,8 +168,9 @@ impl ClumpTemplate {
     /// with inscribed pebbles, by the greedy method of [`crate::clump::fill`]'s notes.
     ///
     /// # Errors
-    /// Options out of range (named under `at`, which may be empty); a mesh that is not closed (an edge with one
-    /// triangle: `at.mesh` names it) or encloses no sample (too thin for the resolution).
+    /// Options out of range (named under `at`, which may be empty); a mesh that is not closed
+    /// (an edge with one triangle: `at.mesh` names it) or encloses no sample (too thin for the
+    /// resolution).
     pub fn from_mesh(mesh: &MeshWall, options: &FillOptions, at: &str) -> Result<Filled> {
         options.validate(at)?;
         for e in 0..mesh.num_edges() as u32 {

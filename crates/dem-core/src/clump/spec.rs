@@ -44,7 +44,7 @@
 //! of the same cloud (clouds do not see each other nor other bodies, as ball clouds), then gives
 //! each a uniformly random orientation ([`crate::rng::Rng::rotation`], Shoemake's method).
 
-use super::fill::{FILL_TOLERANCE, FillOptions, Filled};
+use super::fill::{FILL_TOLERANCE, FillOptions, Filled, field};
 use super::{ClumpTemplate, DEFAULT_TOLERANCE, MassMethod, Pebble};
 use crate::error::{Error, Result, check_finite3, check_positive};
 use crate::generate::place_without_overlap;
@@ -115,14 +115,6 @@ pub(crate) fn under(at: &str) -> impl Fn(Error) -> Error + '_ {
             allowed,
         },
         e => e,
-    }
-}
-
-/// `at.name`, or `name` alone when `at` is empty.
-fn field(at: &str, name: &str) -> String {
-    match at {
-        "" => name.to_string(),
-        _ => format!("{at}.{name}"),
     }
 }
 
