@@ -95,7 +95,8 @@
 //! plate read from an OBJ file.
 //!
 //! Also: a servo on a mesh's force ([`crate::servo::MeshServo`]), mesh pairs in the contact
-//! table. Not yet: mesh contacts in [`crate::Model::measure`]'s stress tensor and coordination.
+//! table. [`crate::Model::measure`] counts ball-ball contacts only (a plane wall's are not
+//! counted either).
 //!
 //! # Speed
 //! Each cycle a ball–mesh pair reads, in order, its candidates' distances from the centre it
