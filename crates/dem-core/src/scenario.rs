@@ -235,6 +235,11 @@ pub struct StopWhen {
     /// Stop when every servo's wall stress is within this relative tolerance of its target.
     #[serde(default)]
     pub servo_stress_within: Option<f64>,
+    /// Stop once the simulated time since the stage's start (s) has reached this value: a
+    /// stage of a physical duration whatever the time step (e.g. a plate's travel at a set
+    /// speed).
+    #[serde(default)]
+    pub stage_time_above: Option<f64>,
     /// Cycles between checks (default 100).
     #[serde(default = "hundred")]
     pub check_every: u64,
@@ -535,14 +540,17 @@ impl Scenario {
                     w.moisture_gap,
                 )?;
             }
-            if let Some(s) = &st.stop_when
-                && s.check_every == 0
-            {
-                return Err(Error::invalid(
-                    format!("{at}.stop_when.check_every"),
-                    0,
-                    "must be >= 1",
-                ));
+            if let Some(s) = &st.stop_when {
+                if s.check_every == 0 {
+                    return Err(Error::invalid(
+                        format!("{at}.stop_when.check_every"),
+                        0,
+                        "must be >= 1",
+                    ));
+                }
+                if let Some(t) = s.stage_time_above {
+                    crate::error::check_positive(&format!("{at}.stop_when.stage_time_above"), t)?;
+                }
             }
         }
         Ok(())
@@ -652,6 +660,7 @@ pub fn run_stages(
         };
         let mut done = 0;
         let mut stopped_by = "budget";
+        let started = model.time();
         let mut since_ckpt = 0;
         while done < st.cycles {
             let n = chunk.min(st.cycles - done);
@@ -685,6 +694,8 @@ pub fn run_stages(
                     .is_some_and(|x| model.unbalanced_ratio() < x)
                     || s.kinetic_energy_below
                         .is_some_and(|x| model.kinetic_energy() < x)
+                    || s.stage_time_above
+                        .is_some_and(|x| model.time() - started >= x)
                     || s.servo_stress_within.is_some_and(|tol| {
                         !model.servos().is_empty()
                             && model.servos().iter().all(|sv| {
@@ -728,4 +739,56 @@ pub fn run_stages(
         )?;
     }
     Ok(summaries)
+}
+
+#[cfg(test)]
+mod stop_tests {
+    use super::*;
+
+    const FALL: &str = r#"
+[simulation]
+time_step = 1e-5
+gravity = [0.0, 0.0, -9.81]
+
+[[balls]]
+position = [0.0, 0.0, 0.0]
+radius = 5e-3
+density = 2650.0
+
+[output]
+vtk = false
+
+[[stages]]
+name = "first"
+cycles = 10000
+stop_when = { stage_time_above = 0.0123, check_every = 100 }
+
+[[stages]]
+name = "second"
+cycles = 10000
+stop_when = { stage_time_above = 0.0123, check_every = 100 }
+"#;
+
+    /// A stage with `stage_time_above` stops at the first check at or past that much simulated
+    /// time since its own start: 0.0123 s at a fixed 1e-5 s step, checked every 100 cycles, is
+    /// 1,300 cycles (1,200 cycles are 0.012 s), in each of two stages.
+    #[test]
+    fn a_stage_stops_after_its_simulated_time() {
+        let dir = std::env::temp_dir().join(format!("pavegrid-stage-time-{}", std::process::id()));
+        let sc = Scenario::from_toml(FALL, "t.toml").unwrap();
+        let mut m = sc.build().unwrap();
+        let s = run_stages(&sc, &mut m, &dir, |_, _| true).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        for st in &s {
+            assert_eq!((st.cycles, st.stopped_by.as_str()), (1300, "criterion"));
+        }
+        assert_eq!(m.cycle_count(), 2600);
+        let bad = Scenario::from_toml(&FALL.replace("0.0123", "0.0"), "t.toml").unwrap();
+        let e = bad.validate().unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("stages[0].stop_when.stage_time_above"),
+            "{e}"
+        );
+    }
 }

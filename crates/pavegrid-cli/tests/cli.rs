@@ -409,9 +409,12 @@ fn the_plate_load_scenario_starts_from_a_genesis_specimen() {
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
-    // 8,000 cycles of `open` at one row per 200 cycles: the load stage is what follows.
-    let load = &rows[40..];
-    let (a, b) = (&load[0], load.last().unwrap());
+    // `open` lasts 0.048 s of simulated time (the first row is 200 cycles into it): the load
+    // stage is what follows.
+    let t_load = rows[0][t] + 0.050;
+    let load: Vec<&Vec<f64>> = rows.iter().filter(|r| r[t] >= t_load).collect();
+    assert!(load.len() > 100, "{} rows of the load stage", load.len());
+    let (a, b) = (load[0], *load.last().unwrap());
     let speed = (b[dz] - a[dz]) / (b[t] - a[t]);
     assert!((speed + 0.01).abs() < 1e-3 * 0.01, "plate speed {speed}");
     // Seated by the servo, then pressed: the specimen pushes back all the way.
