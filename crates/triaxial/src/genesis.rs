@@ -23,7 +23,7 @@ use nalgebra::{Quaternion, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::shape::GrainTemplate;
+use crate::shape::GrainTemplates;
 use crate::spec::{GrainContact, SpecimenSpec};
 use crate::vessel::{SphereAverage, VesselWalls, measure_spheres, vessel_centre};
 
@@ -321,7 +321,7 @@ fn genesis_inner(
                 .collect()
         }
     };
-    let shape = spec.material.shape.template()?;
+    let shape = spec.material.shape.templates(&gradation.bins()?)?;
     let grains = place_cloud(
         &diameters,
         spec,
@@ -496,7 +496,7 @@ fn place_cloud(
     spec: &SpecimenSpec,
     grid: Option<&GridHandle>,
     grid_balls: &[([f64; 3], f64)],
-    shape: Option<&GrainTemplate>,
+    shapes: Option<&GrainTemplates>,
     rng: &mut Rng,
 ) -> Result<Cloud> {
     use crate::spec::Vessel;
@@ -504,6 +504,7 @@ fn place_cloud(
     let mut out = Vec::with_capacity(diameters.len());
     let mut clumps = Vec::new();
     for &d in diameters {
+        let shape = shapes.map(|s| s.for_diameter(d));
         let r = match shape {
             None => d / 2.0,
             Some(t) => t.bound * d,
@@ -566,7 +567,7 @@ fn place_cloud(
             }
         }
     }
-    Ok(match shape {
+    Ok(match shapes {
         None => Cloud::Balls(out),
         Some(_) => Cloud::Clumps(clumps),
     })

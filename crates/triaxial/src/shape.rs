@@ -1,7 +1,10 @@
-//! The grains' shape: spheres (the report's grains) or clumps of one template (issue 11).
+//! The grains' shape: spheres (the report's grains), clumps of one template, or clumps of a
+//! template per gradation bin (issue 11).
 //!
 //! A clumped material draws its grain sizes from the gradation as a spherical one does; each
-//! grain is the template scaled to its diameter **by volume-equivalent diameter** (the union of
+//! grain is its template (the one template, or its bin's: the first bin, in the gradation's
+//! order, whose [D_l, D_u] holds the diameter) scaled to its diameter **by volume-equivalent
+//! diameter** (the union of
 //! the pebbles has the volume of the sphere of that diameter), so the solid volume, the cloud
 //! porosity and the gradation by mass are the spherical material's. Each grain gets a uniformly
 //! random orientation (Shoemake's method, `Rng::rotation`, drawn from the packing's generator) and is placed by
@@ -29,6 +32,30 @@ pub enum GrainShape {
         /// The pebbles, `[x, y, z, r]` each (at least one; r > 0).
         pebbles: Vec<[f64; 4]>,
     },
+    /// Clumps with a template per gradation bin, in the bins' order (as many templates as
+    /// bins), each scaled to its grains' volume-equivalent diameters.
+    ClumpsByBin {
+        /// Per bin, the pebbles `[x, y, z, r]` of its template.
+        templates: Vec<Vec<[f64; 4]>>,
+    },
+}
+
+/// The templates of a clumped material: which one each grain diameter takes.
+#[derive(Debug, Clone)]
+pub struct GrainTemplates {
+    /// (D_l, D_u, template) per bin; one entry spanning every size for a single template.
+    by_size: Vec<(f64, f64, GrainTemplate)>,
+}
+
+impl GrainTemplates {
+    /// The template of a grain of diameter `d` (m): the first whose size range holds it (the
+    /// last for a diameter beyond every range, which the gradation does not draw).
+    pub fn for_diameter(&self, d: f64) -> &GrainTemplate {
+        self.by_size
+            .iter()
+            .find(|(lo, hi, _)| *lo <= d && d <= *hi)
+            .map_or(&self.by_size[self.by_size.len() - 1].2, |e| &e.2)
+    }
 }
 
 impl GrainShape {
@@ -57,36 +84,70 @@ impl GrainShape {
         let GrainShape::Clump { pebbles } = self else {
             return Ok(None);
         };
-        // The scenario files' reading of pebble rows: errors name `material.shape.pebbles…`.
-        let t = template_from_rows(
-            pebbles,
-            Some(1.0),
-            MassMethodName::Auto,
-            None,
-            "material.shape",
-        )
-        .map_err(|e| match e {
+        unit_template(pebbles, "material.shape").map(Some)
+    }
+
+    /// The templates of the material for the gradation's `bins` (`None` for spheres).
+    ///
+    /// # Errors
+    /// As [`GrainShape::template`]; for [`GrainShape::ClumpsByBin`], errors name
+    /// `material.shape.templates[k].pebbles…`, and a count of templates other than the bins'
+    /// names `material.shape.templates`.
+    pub fn templates(&self, bins: &[crate::gradation::Bin]) -> Result<Option<GrainTemplates>> {
+        match self {
+            GrainShape::Sphere => Ok(None),
+            GrainShape::Clump { .. } => Ok(self.template()?.map(|t| GrainTemplates {
+                by_size: vec![(0.0, f64::INFINITY, t)],
+            })),
+            GrainShape::ClumpsByBin { templates } => {
+                if templates.len() != bins.len() {
+                    return Err(Error::invalid(
+                        "material.shape.templates",
+                        format!("{} templates", templates.len()),
+                        format!("must hold one template per gradation bin ({})", bins.len()),
+                    ));
+                }
+                let by_size = templates
+                    .iter()
+                    .zip(bins)
+                    .enumerate()
+                    .map(|(k, (p, b))| {
+                        let t = unit_template(p, &format!("material.shape.templates[{k}]"))?;
+                        Ok((b.d_lower, b.d_upper, t))
+                    })
+                    .collect::<Result<_>>()?;
+                Ok(Some(GrainTemplates { by_size }))
+            }
+        }
+    }
+}
+
+/// The unit template (volume-equivalent diameter 1 m) of pebble rows and its bounding radius;
+/// errors name `at.pebbles…`.
+fn unit_template(pebbles: &[[f64; 4]], at: &str) -> Result<GrainTemplate> {
+    let t = template_from_rows(pebbles, Some(1.0), MassMethodName::Auto, None, at).map_err(
+        |e| match e {
             dem_core::Error::InvalidParameter {
                 field,
                 value,
                 allowed,
             } => Error::invalid(field, value, allowed),
             e => e.into(),
-        })?;
-        let c = t.mass_properties().centroid;
-        let bound = t
-            .pebbles()
-            .iter()
-            .map(|p| {
-                let d = [p.centre[0] - c.x, p.centre[1] - c.y, p.centre[2] - c.z];
-                (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() + p.radius
-            })
-            .fold(0.0, f64::max);
-        Ok(Some(GrainTemplate {
-            unit: Arc::new(t),
-            bound,
-        }))
-    }
+        },
+    )?;
+    let c = t.mass_properties().centroid;
+    let bound = t
+        .pebbles()
+        .iter()
+        .map(|p| {
+            let d = [p.centre[0] - c.x, p.centre[1] - c.y, p.centre[2] - c.z];
+            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() + p.radius
+        })
+        .fold(0.0, f64::max);
+    Ok(GrainTemplate {
+        unit: Arc::new(t),
+        bound,
+    })
 }
 
 /// A clumped shape's unit template and its bounding radius.
@@ -126,6 +187,69 @@ mod tests {
         let at = t.at(0.02).unwrap();
         assert!((at.equivalent_diameter() - 0.02).abs() < 1e-15);
         assert!(GrainShape::Sphere.template().unwrap().is_none());
+    }
+
+    /// A template per bin: each diameter takes its bin's (the first bin holding it), scaled
+    /// to it; a count other than the bins' and a bad pebble row name their fields.
+    #[test]
+    fn a_template_per_bin_goes_with_its_bins_sizes() {
+        use crate::gradation::Bin;
+        let bins = [
+            Bin {
+                d_lower: 0.010,
+                d_upper: 0.014,
+                fraction: 0.5,
+            },
+            Bin {
+                d_lower: 0.014,
+                d_upper: 0.020,
+                fraction: 0.5,
+            },
+        ];
+        let pair = vec![[-0.5, 0.0, 0.0, 1.0], [0.5, 0.0, 0.0, 1.0]];
+        let triple = vec![
+            [-0.5, 0.0, 0.0, 1.0],
+            [0.0, 0.0, 0.0, 1.0],
+            [0.5, 0.0, 0.0, 1.0],
+        ];
+        let s = GrainShape::ClumpsByBin {
+            templates: vec![pair, triple.clone()],
+        };
+        let t = s.templates(&bins).unwrap().unwrap();
+        for (d, n) in [(0.010, 2), (0.012, 2), (0.014, 2), (0.0141, 3), (0.020, 3)] {
+            let g = t.for_diameter(d);
+            assert_eq!(g.unit.pebbles().len(), n, "d = {d}");
+            assert!((g.at(d).unwrap().equivalent_diameter() - d).abs() < 1e-15);
+        }
+        let one = GrainShape::Clump {
+            pebbles: triple.clone(),
+        }
+        .templates(&bins)
+        .unwrap()
+        .unwrap();
+        assert_eq!(one.for_diameter(0.011).unit.pebbles().len(), 3);
+        assert!(GrainShape::Sphere.templates(&bins).unwrap().is_none());
+        let e = GrainShape::ClumpsByBin {
+            templates: vec![triple.clone()],
+        }
+        .templates(&bins)
+        .unwrap_err();
+        assert!(e.to_string().contains("material.shape.templates"), "{e}");
+        assert!(
+            e.to_string().contains("one template per gradation bin (2)"),
+            "{e}"
+        );
+        let bad = vec![[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, -1.0]];
+        let e = GrainShape::ClumpsByBin {
+            templates: vec![triple, bad],
+        }
+        .templates(&bins)
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("material.shape.templates[1].pebbles[1]"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -194,8 +194,10 @@ pub struct MaterialSpec {
     /// The grain-grain contact model (default: hill, granite).
     #[serde(default)]
     pub contact: GrainContact,
-    /// The grains' shape: spheres (default) or clumps of one template
-    /// (`{ type = "clump", pebbles = [[x, y, z, r], ...] }`, see [`crate::shape`]).
+    /// The grains' shape: spheres (default), clumps of one template
+    /// (`{ type = "clump", pebbles = [[x, y, z, r], ...] }`) or of a template per gradation bin,
+    /// largest bin first (`{ type = "clumps_by_bin", templates = [[[x, y, z, r], ...], ...] }`);
+    /// see [`crate::shape`].
     #[serde(default, skip_serializing_if = "GrainShape::is_sphere")]
     pub shape: GrainShape,
 }
@@ -753,7 +755,7 @@ impl SpecimenSpec {
                 ),
             ));
         }
-        m.shape.template()?;
+        m.shape.templates(&g.bins()?)?;
         check_positive("material.density", m.density, " kg/m³")?;
         check_non_negative("material.friction", m.friction, "")?;
         check_in(

@@ -264,3 +264,62 @@ fn a_step_that_does_not_converge_says_so_and_keeps_the_state() {
         other => panic!("{:?}", other.err().map(|e| e.0.to_string())),
     }
 }
+
+/// Issue 11: "the triaxial crate's gradations can draw clumps from templates (a template per
+/// bin, scaled to the bin's size by volume-equivalent diameter)". Two bins (10-14 mm and
+/// 14-20 mm, half the mass each) with a two-pebble and a three-pebble template: every clump of
+/// the packed small specimen has its bin's template (its diameter from its mass, ρ π d³ / 6),
+/// both bins are drawn, and genesis reaches its goal. The templates go with the bins largest
+/// first (`Gradation::bins`), though the spec lists the bins smallest first.
+#[test]
+fn a_template_per_gradation_bin_gives_each_grain_its_bins_shape() {
+    use triaxial::gradation::Bin;
+    use triaxial::shape::GrainShape;
+    use triaxial::spec::GradationChoice;
+    let mut spec = small();
+    spec.material.gradation = GradationChoice::Bins {
+        bins: vec![
+            Bin {
+                d_lower: 0.010,
+                d_upper: 0.014,
+                fraction: 0.5,
+            },
+            Bin {
+                d_lower: 0.014,
+                d_upper: 0.020,
+                fraction: 0.5,
+            },
+        ],
+    };
+    spec.material.shape = GrainShape::ClumpsByBin {
+        templates: vec![
+            vec![
+                [-0.6, 0.0, 0.0, 1.0],
+                [0.0, 0.0, 0.0, 1.0],
+                [0.6, 0.0, 0.0, 1.0],
+            ],
+            vec![[-0.5, 0.0, 0.0, 1.0], [0.5, 0.0, 0.0, 1.0]],
+        ],
+    };
+    let g = genesis(&spec, &RunOptions::default()).unwrap();
+    for (w, st) in &g.report.wall_stresses {
+        assert!((st / 1e6 - 1.0).abs() <= 0.01, "{w}: {st}");
+    }
+    let m = &g.model;
+    let rho = spec.material.density;
+    let mut counts = [0usize; 2];
+    for (k, &id) in m.clump_ids().iter().enumerate() {
+        let d = (6.0 * m.clumps()[k].mass() / (std::f64::consts::PI * rho)).cbrt();
+        let n = m.clump_pebbles(id).unwrap().len();
+        assert!((0.010 - 1e-12..=0.020 + 1e-12).contains(&d), "d = {d}");
+        // Exactly 14 mm would take the larger bin's template (drawn with probability 0).
+        assert_eq!(n, if d < 0.014 { 2 } else { 3 }, "clump {id}: d = {d} m");
+        counts[n - 2] += 1;
+    }
+    assert!(counts[0] > 0 && counts[1] > 0, "{counts:?}");
+    assert_eq!(counts[0] + counts[1], g.report.grains);
+    eprintln!(
+        "clumps by bin: {counts:?}, porosity {:.4}",
+        g.report.porosity
+    );
+}
