@@ -3,12 +3,11 @@
 //! `[[clump_templates]]`), a clump's state and a template's mass properties out as dicts.
 //! `Model`'s clump methods (`model.rs`) call these.
 
-use crate::convert::{array_n3, array_rows, as_f64_array, index_triples, shape_text, vec3, vec3s};
+use crate::convert::{array_n3, array_rows, as_f64_array, shape_text, vec3, vec3s};
 use crate::error::{core, invalid, released};
 use dem_core::clump::spec::{FillKeys, MassMethodName, template_from_mesh, template_from_rows};
 use dem_core::clump::{ClumpBody, ClumpTemplate, MassSource, Pebble};
 use dem_core::math::arr;
-use dem_core::mesh::MeshWallSpec;
 use dem_core::{ClumpSpec, Error};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
@@ -347,19 +346,7 @@ fn clump_template_from_mesh<'py>(
     tolerance: Option<f64>,
     weld_tolerance: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mut spec = MeshWallSpec::from_arrays(
-        "mesh",
-        vertices
-            .map(|v| vec3s(v, "vertices"))
-            .transpose()?
-            .unwrap_or_default(),
-        triangles
-            .map(|t| index_triples(t, "triangles"))
-            .transpose()?
-            .unwrap_or_default(),
-    );
-    spec.file = path;
-    spec.weld_tolerance = weld_tolerance;
+    let spec = crate::convert::mesh_spec("mesh", path, vertices, triangles, weld_tolerance)?;
     let keys = FillKeys {
         resolution,
         coverage,

@@ -500,3 +500,29 @@ pub fn to_py<'py, T: serde::Serialize>(py: Python<'py>, v: &T) -> PyResult<Bound
         .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
     from_json(py, &j)
 }
+
+/// A mesh wall's spec from a file `path` or from optional `vertices` (n, 3) and `triangles`
+/// (m, 3) arrays (the arguments of `Model.add_mesh_wall` and `clump_template_from_mesh`), with
+/// its weld tolerance; `name` names it in errors.
+pub fn mesh_spec(
+    name: &str,
+    path: Option<std::path::PathBuf>,
+    vertices: Option<&Bound<'_, PyAny>>,
+    triangles: Option<&Bound<'_, PyAny>>,
+    weld_tolerance: Option<f64>,
+) -> PyResult<dem_core::mesh::MeshWallSpec> {
+    let mut spec = dem_core::mesh::MeshWallSpec::from_arrays(
+        name,
+        vertices
+            .map(|v| vec3s(v, "vertices"))
+            .transpose()?
+            .unwrap_or_default(),
+        triangles
+            .map(|t| index_triples(t, "triangles"))
+            .transpose()?
+            .unwrap_or_default(),
+    );
+    spec.file = path;
+    spec.weld_tolerance = weld_tolerance;
+    Ok(spec)
+}

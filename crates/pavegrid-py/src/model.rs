@@ -3,8 +3,8 @@
 
 use crate::clump;
 use crate::convert::{
-    Axes, array_n3, array1, floats_each, from_map, id_pairs, index_triples, kwargs_map, str_array,
-    to_py, vec2, vec3, vec3_each, vec3s,
+    Axes, array_n3, array1, floats_each, from_map, id_pairs, kwargs_map, str_array, to_py, vec2,
+    vec3, vec3_each, vec3s,
 };
 use crate::error::{IntoPy, ToPyErr, core, guard, invalid, released, watched_outcome};
 use crate::watch::Runs;
@@ -633,20 +633,8 @@ impl PyModel {
         translation: Option<&Bound<'_, PyAny>>,
         rotation_deg: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let mut spec = dem_core::mesh::MeshWallSpec::from_arrays(
-            name,
-            vertices
-                .map(|v| vec3s(v, "vertices"))
-                .transpose()?
-                .unwrap_or_default(),
-            triangles
-                .map(|t| index_triples(t, "triangles"))
-                .transpose()?
-                .unwrap_or_default(),
-        );
-        spec.file = path;
+        let mut spec = crate::convert::mesh_spec(name, path, vertices, triangles, weld_tolerance)?;
         spec.group = group.to_string();
-        spec.weld_tolerance = weld_tolerance;
         spec.smooth_angle = smooth_angle;
         if let Some(t) = translation {
             spec.translation = vec3(t, "translation")?;
