@@ -578,7 +578,25 @@ peak_rss_kB={} os_threads={} setup_s={setup:.3} rebuilds={}",
         os_threads().map_or("nan".into(), |v| v.to_string()),
         m.rebuild_count() - rebuilds0,
     );
+    // The bits of the end state, to check that a change to the engine left the results alone.
+    println!("STATE pavegrid bits_hash={:016x}", state_hash(&m));
     Ok(())
+}
+
+/// FNV-1a over the bits of every ball's position, velocity and spin, in ball order.
+fn state_hash(m: &Model) -> u64 {
+    let b = m.balls();
+    let mut h = 0xcbf2_9ce4_8422_2325_u64;
+    for col in [&b.pos, &b.vel, &b.spin] {
+        for v in col.iter() {
+            for x in v.iter() {
+                for byte in x.to_bits().to_le_bytes() {
+                    h = (h ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
+                }
+            }
+        }
+    }
+    h
 }
 
 /// Head-on impacts without gravity: two equal grains (d = 17 mm) at ±0.5 m/s, and one grain at

@@ -853,31 +853,74 @@ impl Csr {
     }
 }
 
-/// The contact force and moment on ball `b`: its CSR entries summed in their fixed order.
-#[inline(always)]
-#[allow(unsafe_code)]
-pub(crate) fn gather_one(csr: &Csr, out: &[ContactOut], b: usize) -> (Vec3, Vec3) {
-    assert!(
-        out.len() >= csr.contacts,
-        "contact outputs and CSR out of step"
-    );
-    let (as_end1, as_end2) = csr.of(b);
-    let mut fa = Vec3::zeros();
-    let mut ma = Vec3::zeros();
-    for &en in as_end1 {
-        // SAFETY: `Csr::build` writes only entries below `csr.contacts` (its fields are private
-        // to this module and never changed afterwards), and `out` holds at least that many.
-        let o = unsafe { out.get_unchecked(en as usize) };
-        fa -= o.force;
-        ma += o.moment1;
+/// The CSR and the contact outputs of one run of balls, checked once (every ball of the run has
+/// its three CSR offsets, every entry indexes an output), so that [`GatherView::sum`] reads
+/// them without bounds checks.
+#[derive(Clone, Copy)]
+pub(crate) struct GatherView<'a> {
+    /// `start[b0..=b1]`.
+    start: &'a [u32],
+    /// `split[b0..b1]`.
+    split: &'a [u32],
+    entries: &'a [u32],
+    out: &'a [ContactOut],
+}
+
+impl Csr {
+    /// The gather view of balls `balls` (panics unless the CSR covers them and `out` holds
+    /// every contact the CSR was built for).
+    #[inline(always)]
+    pub(crate) fn view<'a>(
+        &'a self,
+        out: &'a [ContactOut],
+        balls: std::ops::Range<usize>,
+    ) -> GatherView<'a> {
+        assert!(
+            out.len() >= self.contacts,
+            "contact outputs and CSR out of step"
+        );
+        GatherView {
+            start: &self.start[balls.start..balls.end + 1],
+            split: &self.split[balls],
+            entries: &self.entries,
+            out,
+        }
     }
-    for &en in as_end2 {
-        // SAFETY: as above.
-        let o = unsafe { out.get_unchecked(en as usize) };
-        fa += o.force;
-        ma += o.moment2;
+}
+
+impl GatherView<'_> {
+    /// The contact force and moment on the `k`-th ball of the view: its CSR entries summed in
+    /// their fixed order (those where it is end 1, then those where it is end 2). Panics unless
+    /// `k` is in the view's range.
+    #[inline(always)]
+    #[allow(unsafe_code)]
+    pub(crate) fn sum(&self, k: usize) -> (Vec3, Vec3) {
+        let mid = self.split[k] as usize;
+        // SAFETY: `start` is one longer than `split`, so `k + 1` is in it. `Csr::build` makes
+        // `start[b] <= split[b] <= start[b + 1] <= entries.len()` for every ball and writes
+        // only entries below `contacts`, which `Csr::view` checked `out` to hold; the fields
+        // are private to this module and never changed after the build.
+        unsafe {
+            let (s, e) = (
+                *self.start.get_unchecked(k) as usize,
+                *self.start.get_unchecked(k + 1) as usize,
+            );
+            debug_assert!(s <= mid && mid <= e && e <= self.entries.len());
+            let mut fa = Vec3::zeros();
+            let mut ma = Vec3::zeros();
+            for &en in self.entries.get_unchecked(s..mid) {
+                let o = self.out.get_unchecked(en as usize);
+                fa -= o.force;
+                ma += o.moment1;
+            }
+            for &en in self.entries.get_unchecked(mid..e) {
+                let o = self.out.get_unchecked(en as usize);
+                fa += o.force;
+                ma += o.moment2;
+            }
+            (fa, ma)
+        }
     }
-    (fa, ma)
 }
 
 /// Sums contact forces and moments into each ball (parallel over balls, fixed order per ball).
@@ -887,8 +930,10 @@ pub(crate) fn gather(csr: &Csr, out: &[ContactOut], force: &mut [Vec3], moment: 
         .zip(moment.par_chunks_mut(BALL_CHUNK))
         .enumerate()
         .for_each(|(ci, (fs, ms))| {
+            let b0 = ci * BALL_CHUNK;
+            let view = csr.view(out, b0..b0 + fs.len());
             for (k, (f, m)) in fs.iter_mut().zip(ms.iter_mut()).enumerate() {
-                (*f, *m) = gather_one(csr, out, ci * BALL_CHUNK + k);
+                (*f, *m) = view.sum(k);
             }
         });
 }

@@ -335,7 +335,11 @@ impl Model {
                 let mut r = IntegrateReport::default();
                 let r0 = ci * BALL_CHUNK;
                 let n = ps.len();
+                // Every column cut to the chunk's length, so that the loop below indexes them
+                // without bounds checks.
+                let (vs, ws, fs, ms) = (&mut vs[..n], &mut ws[..n], &mut fs[..n], &mut ms[..n]);
                 let rg = r0..r0 + n;
+                let sums = csr.view(out, rg.clone());
                 let (af, am) = (&af[rg.clone()], &am[rg.clone()]);
                 let (mass, im, ii, fix, group, clump) = (
                     &mass[rg.clone()],
@@ -349,7 +353,7 @@ impl Model {
                 for k in 0..n {
                     // The contact sums of the last force pass (gathered here, not in a pass of
                     // their own: one parallel region less per cycle).
-                    let (fc, mc) = contact::gather_one(csr, out, r0 + k);
+                    let (fc, mc) = sums.sum(k);
                     fs[k] = fc;
                     ms[k] = mc;
                     if CLUMPS && clump[k] != crate::body::NO_CLUMP {
