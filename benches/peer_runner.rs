@@ -4,15 +4,23 @@
 //! `benches/peers/compare.py` runs it beside the peers; see `benches/README.md`.
 //!
 //! ```text
-//! cargo bench --bench peer_runner -- DATA [--length L] [--threads N] [--settle NS] [--steps NB]
-//!     [--skin M] [--gravity-factor G] [--time-step DT] [--restitution E] [--stage-times]
-//!     [--mesh-walls N]
+//! cargo bench --bench peer_runner -- DATA [--length L | --box LX LY LZ] [--threads N] [--settle NS]
+//!     [--steps NB] [--skin M] [--gravity-factor G] [--time-step DT] [--restitution E]
+//!     [--stage-times] [--mesh-walls N]
 //! cargo bench --bench peer_runner -- --check-restitution     # two-ball and ball-wall rebounds
 //! ```
 //!
 //! `--mesh-walls N` makes the six walls triangle meshes (issue 11's bench): squares of N × N quads
 //! in the face planes, 12 N² triangles in all (N = 91: 99,372), with the plane walls' contact
 //! model.
+//!
+//! The walls are the six planes of the box [0, LX] × [0, LY] × [0, LZ]: `--box`, else `box=LX,LY,LZ`
+//! in the data file's title line (`benches/peers/tile_packing.py` writes it), else the cube of
+//! side `--length` or the title's `L=`.
+//!
+//! The `MEMORY` line gives the process' resident set after each phase and, from a counting
+//! global allocator (two relaxed atomic additions per allocation), the live heap after each phase
+//! and its peak within each phase (`heap MB live/peak-in-phase`).
 //!
 //! `--stage-times` also prints a `STAGES` line: the timed steps' wall time per stage of the cycle
 //! (`Model::set_stage_timing`; the clock is read twice per stage, so time the run without it).
@@ -50,8 +58,82 @@
 
 use dem_core::contact_model::{HillProps, ModelProps};
 use dem_core::{BallSpec, Model, SimParams, TimeStep};
+use std::alloc::{GlobalAlloc, Layout, System};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 use std::time::Instant;
+
+/// The system allocator, counting live heap bytes and their peak (for the `MEMORY` line).
+struct Counting;
+
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+fn grew(by: usize) {
+    let now = LIVE.fetch_add(by, Relaxed) + by;
+    PEAK.fetch_max(now, Relaxed);
+}
+
+// SAFETY: every call is forwarded to `System` unchanged; only counters are updated beside it.
+#[allow(unsafe_code)]
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        // SAFETY: the caller's contract is `System::alloc`'s.
+        let p = unsafe { System.alloc(l) };
+        if !p.is_null() {
+            grew(l.size());
+        }
+        p
+    }
+    unsafe fn alloc_zeroed(&self, l: Layout) -> *mut u8 {
+        // SAFETY: as `alloc`.
+        let p = unsafe { System.alloc_zeroed(l) };
+        if !p.is_null() {
+            grew(l.size());
+        }
+        p
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        // SAFETY: as `alloc`.
+        unsafe { System.dealloc(p, l) };
+        LIVE.fetch_sub(l.size(), Relaxed);
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
+        // SAFETY: as `alloc`.
+        let q = unsafe { System.realloc(p, l, new) };
+        if !q.is_null() {
+            if new >= l.size() {
+                grew(new - l.size());
+            } else {
+                LIVE.fetch_sub(l.size() - new, Relaxed);
+            }
+        }
+        q
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Heap phases for the `MEMORY` line: live heap at the end of each phase and its peak within it.
+#[derive(Default)]
+struct HeapPhases(Vec<String>);
+
+impl HeapPhases {
+    /// Starts a phase: the peak counter restarts from the live heap.
+    fn start(&self) {
+        PEAK.store(LIVE.load(Relaxed), Relaxed);
+    }
+    /// Ends phase `name`: records `name=live/peak` (MB).
+    fn end(&mut self, name: &str) {
+        let mb = |b: usize| b as f64 / 1e6;
+        self.0.push(format!(
+            "{name}={:.1}/{:.1}",
+            mb(LIVE.load(Relaxed)),
+            mb(PEAK.load(Relaxed))
+        ));
+    }
+}
 
 /// Default number of untimed warm-up steps (as `run_all.sh`).
 const SETTLE: u64 = 200;
@@ -64,12 +146,13 @@ const POISSON: f64 = 0.15;
 /// μ between grains; the walls are frictionless.
 const FRICTION: f64 = 0.4;
 
-const USAGE: &str = "usage: cargo bench --bench peer_runner -- DATA [--length L] [--threads N] [--settle NS] \
-[--steps NB] [--skin M] [--gravity-factor G] [--time-step DT] [--restitution E] [--stage-times]
+const USAGE: &str = "usage: cargo bench --bench peer_runner -- DATA [--length L | --box LX LY LZ] [--threads N] \
+[--settle NS] [--steps NB] [--skin M] [--gravity-factor G] [--time-step DT] [--restitution E] [--stage-times]
        [--mesh-walls N]
        cargo bench --bench peer_runner -- --check-restitution [--restitution E]
 DATA: a LAMMPS data file from gen_packing.py or LIGGGHTS write_data (Atoms: id type diameter density x y z;
 optional Velocities: id vx vy vz wx wy wz). L: side of the wall cube (m); default: `L=` in the title line.
+LX LY LZ: the wall box [0, LX] x [0, LY] x [0, LZ] (m); default: `box=LX,LY,LZ` in the title line, else the cube.
 Defaults: N = 1, NS = 200, NB = 1000, M = 0.002 m, G = 50, DT = 1e-6 s, E = 0.5.";
 
 /// α_h of the hill model whose normal dashpot equals LIGGGHTS' hertz dashpot for restitution `e`.
@@ -92,6 +175,8 @@ fn liggghts_gamma_n_per_quarter(e: f64, e_eff: f64, r_eff: f64, m_eff: f64) -> f
 struct Args {
     data: Option<String>,
     length: Option<f64>,
+    /// `--box LX LY LZ`: the wall box [0, LX] × [0, LY] × [0, LZ].
+    box_size: Option<[f64; 3]>,
     threads: usize,
     settle: u64,
     steps: u64,
@@ -101,6 +186,9 @@ struct Args {
     restitution: f64,
     check_restitution: bool,
     stage_times: bool,
+    /// `--final-rebuild`: after the timed steps, one more contact detection (untimed), so the
+    /// memory figures include a rebuild of the steady state.
+    final_rebuild: bool,
     /// `--mesh-walls N`: the six walls as mesh squares of N × N quads (12 N² triangles).
     mesh_walls: Option<u32>,
     /// Options this runner does not know (an error unless it has nothing to run: `cargo bench`
@@ -112,6 +200,7 @@ fn parse_args() -> Result<Args, String> {
     let mut a = Args {
         data: None,
         length: None,
+        box_size: None,
         threads: 1,
         settle: SETTLE,
         steps: STEPS,
@@ -121,6 +210,7 @@ fn parse_args() -> Result<Args, String> {
         restitution: 0.5,
         check_restitution: false,
         stage_times: false,
+        final_rebuild: false,
         mesh_walls: None,
         unknown: Vec::new(),
     };
@@ -136,6 +226,13 @@ fn parse_args() -> Result<Args, String> {
             "--bench" => {}
             "-h" | "--help" => return Err(String::new()),
             "--length" => a.length = Some(num("--length", it.next())?),
+            "--box" => {
+                a.box_size = Some([
+                    num("--box", it.next())?,
+                    num("--box", it.next())?,
+                    num("--box", it.next())?,
+                ])
+            }
             "--threads" => a.threads = num("--threads", it.next())?,
             "--settle" => a.settle = num("--settle", it.next())?,
             "--steps" => a.steps = num("--steps", it.next())?,
@@ -145,6 +242,7 @@ fn parse_args() -> Result<Args, String> {
             "--restitution" => a.restitution = num("--restitution", it.next())?,
             "--check-restitution" => a.check_restitution = true,
             "--stage-times" => a.stage_times = true,
+            "--final-rebuild" => a.final_rebuild = true,
             "--mesh-walls" => a.mesh_walls = Some(num("--mesh-walls", it.next())?),
             x if x.starts_with('-') => a.unknown.push(x.to_string()),
             x => {
@@ -171,6 +269,14 @@ fn parse_args() -> Result<Args, String> {
     {
         return Err(format!("--length = {l}: must be > 0"));
     }
+    if let Some(b) = a.box_size {
+        if a.length.is_some() {
+            return Err("--length and --box: give one of them".into());
+        }
+        if !b.iter().all(|l| l.is_finite() && *l > 0.0) {
+            return Err(format!("--box = {b:?}: every side must be > 0"));
+        }
+    }
     Ok(a)
 }
 
@@ -191,12 +297,41 @@ struct DataFile {
     atoms: Vec<Atom>,
     /// `L=` of the title line, if any (m).
     title_length: Option<f64>,
+    /// `box=LX,LY,LZ` of the title line, if any (m).
+    title_box: Option<[f64; 3]>,
+}
+
+/// `box=LX,LY,LZ` of a title line.
+fn parse_title_box(title: &str) -> Result<Option<[f64; 3]>, String> {
+    let Some(v) = title
+        .split_whitespace()
+        .find_map(|w| w.strip_prefix("box="))
+    else {
+        return Ok(None);
+    };
+    let bad = || format!("`box={v}`: expected three numbers > 0, as box=LX,LY,LZ");
+    let sides: Vec<f64> = v
+        .split(',')
+        .map(|x| x.parse::<f64>().map_err(|_| bad()))
+        .collect::<Result<_, _>>()?;
+    match sides[..] {
+        [x, y, z] if [x, y, z].iter().all(|l| l.is_finite() && *l > 0.0) => Ok(Some([x, y, z])),
+        _ => Err(bad()),
+    }
 }
 
 fn read_data(path: &str) -> Result<DataFile, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
-    let mut lines = text.lines().enumerate();
-    let title = lines.next().map(|(_, l)| l).unwrap_or("");
+    use std::io::BufRead;
+    // Line by line: a 1M-ball file is ~250 MB of text, more than the model's own memory per ball.
+    let file = std::fs::File::open(path).map_err(|e| format!("{path}: {e}"))?;
+    let mut lines = std::io::BufReader::with_capacity(1 << 20, file)
+        .lines()
+        .enumerate();
+    let title = match lines.next() {
+        Some((_, l)) => l.map_err(|e| format!("{path}: {e}"))?,
+        None => String::new(),
+    };
+    let title_box = parse_title_box(&title).map_err(|e| format!("{path}:1: {e}"))?;
     let title_length = title
         .split_whitespace()
         .find_map(|w| w.strip_prefix("L="))
@@ -217,6 +352,7 @@ fn read_data(path: &str) -> Result<DataFile, String> {
     }
     let mut sec = Sec::Header;
     for (k, raw) in lines {
+        let raw = raw.map_err(|e| format!("{path}:{}: {e}", k + 1))?;
         let line = raw.split('#').next().unwrap_or("").trim();
         if line.is_empty() {
             continue;
@@ -299,9 +435,11 @@ fn read_data(path: &str) -> Result<DataFile, String> {
         atoms[k].vel = [v[0], v[1], v[2]];
         atoms[k].spin = [v[3], v[4], v[5]];
     }
+    atoms.shrink_to_fit();
     Ok(DataFile {
         atoms,
         title_length,
+        title_box,
     })
 }
 
@@ -389,8 +527,8 @@ fn hill_props(restitution: f64) -> HillProps {
         .damping_constant(hill_damping_for_restitution(restitution))
 }
 
-/// The benchmark system: grains `grain`, the six walls of [0, L]³ in group `wall`.
-fn build(atoms: &[Atom], length: f64, a: &Args) -> Result<Model, String> {
+/// The benchmark system: grains `grain`, the six walls of the box [0, `size`] in group `wall`.
+fn build(atoms: &[Atom], size: [f64; 3], a: &Args) -> Result<Model, String> {
     let params = SimParams {
         gravity: [0.0, 0.0, -9.81 * a.gravity_factor],
         local_damping: 0.0,
@@ -402,16 +540,20 @@ fn build(atoms: &[Atom], length: f64, a: &Args) -> Result<Model, String> {
     m.set_threads(Some(a.threads)).map_err(|e| e.to_string())?;
     match a.mesh_walls {
         None => {
-            m.add_cuboid_vessel([0.0; 3], [length; 3])
+            m.add_cuboid_vessel([0.0; 3], size)
                 .map_err(|e| e.to_string())?;
         }
         Some(n) => {
             // Squares in the cube's face planes, 5 % wider than a face on each side (no ball
             // reaches a rim); the same contacts as the plane walls (dem-core's
             // `a_box_of_mesh_squares_gives_the_plane_walls_bits`).
-            let faces =
-                dem_core::mesh::MeshWall::cuboid_faces([0.0; 3], [length; 3], 0.05 * length, n)
-                    .map_err(|e| e.to_string())?;
+            let faces = dem_core::mesh::MeshWall::cuboid_faces(
+                [0.0; 3],
+                size,
+                0.05 * size.iter().cloned().fold(0.0, f64::max),
+                n,
+            )
+            .map_err(|e| e.to_string())?;
             for (name, w) in faces {
                 m.add_mesh_wall(name, "wall", w)
                     .map_err(|e| e.to_string())?;
@@ -490,25 +632,41 @@ fn dashpot_check(m: &Model, restitution: f64) -> (f64, usize, usize) {
 fn run(a: &Args) -> Result<(), String> {
     let path = a.data.as_deref().ok_or("no data file")?;
     let t0 = Instant::now();
+    let mut heap = HeapPhases::default();
+    heap.start();
     let df = read_data(path)?;
-    let length = a.length.or(df.title_length).ok_or_else(|| {
-        format!("{path}: no `L=` in the title line; pass --length (the wall cube side, m)")
-    })?;
-    // Every centre inside the wall cube; small wall overlaps are part of a settled packing.
+    // The command line first, then the title line; `box=` before the cube's `L=`.
+    let size = a
+        .box_size
+        .or(a.length.map(|l| [l; 3]))
+        .or(df.title_box)
+        .or(df.title_length.map(|l| [l; 3]))
+        .ok_or_else(|| {
+            format!(
+                "{path}: no `box=` or `L=` in the title line; pass --length (the wall cube side, m) or --box"
+            )
+        })?;
+    // Every centre inside the wall box; small wall overlaps are part of a settled packing.
     if let Some(t) = df
         .atoms
         .iter()
-        .find(|t| t.pos.iter().any(|&x| !(0.0..=length).contains(&x)))
+        .find(|t| (0..3).any(|k| !(0.0..=size[k]).contains(&t.pos[k])))
     {
         return Err(format!(
-            "{path}: atom {} at {:?} lies outside the wall cube [0, {length}]³",
+            "{path}: atom {} at {:?} lies outside the wall box [0, {size:?}]",
             t.id, t.pos
         ));
     }
     let mem_read = rss_now_and_peak();
-    let mut m = build(&df.atoms, length, a)?;
+    heap.end("read");
+    heap.start();
+    let mut m = build(&df.atoms, size, a)?;
     drop(df);
+    heap.end("add_balls");
+    let mem_added = rss_now_and_peak();
+    heap.start();
     m.prepare().map_err(|e| e.to_string())?;
+    heap.end("prepare");
     let mem_built = rss_now_and_peak();
     let (worst, n_bb, n_bw) = dashpot_check(&m, a.restitution);
     println!(
@@ -518,16 +676,20 @@ fn run(a: &Args) -> Result<(), String> {
         liggghts_beta(a.restitution)
     );
     let setup = t0.elapsed().as_secs_f64();
+    heap.start();
     m.cycle(a.settle).map_err(|e| format!("warm-up: {e}"))?;
+    heap.end("warmup");
     let (z0, _, _) = contact_counts(&m);
     let ke0 = translational_ke(&m);
     let mem_settled = rss_now_and_peak();
     let cpu0 = cpu_seconds();
     let rebuilds0 = m.rebuild_count();
     m.set_stage_timing(a.stage_times);
+    heap.start();
     let t1 = Instant::now();
     m.cycle(a.steps).map_err(|e| format!("timed run: {e}"))?;
     let wall = t1.elapsed().as_secs_f64();
+    heap.end("timed");
     if let Some(t) = m.stage_times() {
         let total = t.total();
         let parts: Vec<String> = dem_core::Stage::ALL
@@ -554,10 +716,24 @@ fn run(a: &Args) -> Result<(), String> {
     let (z1, pw1, tracked) = contact_counts(&m);
     let ke1 = translational_ke(&m);
     let n = m.ball_count();
+    let rebuilds = m.rebuild_count() - rebuilds0;
+    let mem_timed = rss_now_and_peak();
+    let mut mem_final = String::new();
+    if a.final_rebuild {
+        // Setting a ball's centre to itself marks the contacts for re-detection.
+        let (id, x) = (m.balls().id[0], m.balls().pos[0]);
+        m.set_position(id, [x.x, x.y, x.z])
+            .map_err(|e| e.to_string())?;
+        heap.start();
+        m.prepare().map_err(|e| e.to_string())?;
+        heap.end("final_rebuild");
+        mem_final = format!(" after_final_rebuild={}", rss_now_and_peak());
+    }
     println!(
-        "MEMORY pavegrid VmRSS/VmHWM kB: after_read={mem_read} after_build={mem_built} after_warmup={mem_settled} \
-after_timed={} | heap by capacity: ball columns {} B, hill contact arrays {} B ({} B per HillState, {} + {} contacts)",
-        rss_now_and_peak(),
+        "MEMORY pavegrid VmRSS/VmHWM kB: after_read={mem_read} after_add_balls={mem_added} after_build={mem_built} \
+after_warmup={mem_settled} after_timed={mem_timed}{mem_final} | heap MB live/peak-in-phase: {} | heap by capacity: \
+ball columns {} B, hill contact arrays {} B ({} B per HillState, {} + {} contacts)",
+        heap.0.join(" "),
         model_bytes(&m).0,
         model_bytes(&m).1,
         std::mem::size_of::<dem_core::contact_model::HillState>(),
@@ -576,7 +752,7 @@ peak_rss_kB={} os_threads={} setup_s={setup:.3} rebuilds={}",
         n as f64 * a.steps as f64 / wall,
         peak_rss_kb().map_or("nan".into(), |v| v.to_string()),
         os_threads().map_or("nan".into(), |v| v.to_string()),
-        m.rebuild_count() - rebuilds0,
+        rebuilds,
     );
     // The bits of the end state, to check that a change to the engine left the results alone.
     println!("STATE pavegrid bits_hash={:016x}", state_hash(&m));
