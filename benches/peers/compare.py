@@ -11,6 +11,13 @@ medians (also written to ``benches/peers/logs/table.md``; every run is appended 
 
     python3 benches/peers/compare.py                    # 5k and 20k, 3 repeats, ~8 min
     python3 benches/peers/compare.py --sizes 5k --steps 100 --repeats 1   # quick check
+    python3 benches/peers/compare.py --sizes 20k,1m --codes pavegrid,liggghts --threads 1 \
+        --settle 20 --steps 100 --final-rebuild      # 1,000,000 balls: the 20k packing tiled 5x5x2
+
+A tiled size (``1m``: ``TILED``) is not settled: ``tile_packing.py`` copies the settled source
+packing into a bigger box (``data/tiled<size>.data``, made on demand, ~250 MB, git-ignored);
+pavegrid gets ``--box``, LIGGGHTS ``-var Lx/Ly/Lz``; Yade is not run on it (its ~19 kB per particle
+would not fit).
 
 Only the standard library is used here; the packing generator needs numpy and scipy (Debian's
 python3-numpy / python3-scipy come with yade). Timings are only meaningful on an idle machine:
@@ -36,6 +43,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from bench_host import IDLE_BUSY, cpu_ticks, kv, loadavg, median, wait_idle  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import tile_packing  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
 DECKS = HERE / "decks"  # the peers' decks (copied from the project's shared/bench/peers/)
@@ -45,8 +55,12 @@ CODES = ("pavegrid", "liggghts", "yade")
 
 # As run_all.sh and README.md of the peer decks.
 SETTLE_STEPS = 200
-BENCH_STEPS = {"5k": 2000, "20k": 1000, "100k": 200}
+BENCH_STEPS = {"5k": 2000, "20k": 1000, "100k": 200, "1m": 100}
 PREP_STEPS = {"5k": 25000, "20k": 20000}
+# Sizes made by tiling a settled size (no settle of their own): size -> (source size, NX, NY, NZ).
+TILED = {"1m": ("20k", (5, 5, 2))}
+# The wall box (m): x, y, z sides of [0, LX] x [0, LY] x [0, LZ].
+Box = tuple[float, float, float]
 SKIN = 0.002  # LIGGGHTS neighbor skin and pavegrid skin (m)
 VERLET = 0.001  # Yade verletDist (m) = SKIN / 2
 GFAC = 50.0
@@ -59,10 +73,10 @@ def log(msg: str) -> None:
 
 
 def size_count(size: str) -> int:
-    m = re.fullmatch(r"(\d+)(k?)", size)
+    m = re.fullmatch(r"(\d+)([km]?)", size)
     if not m:
-        raise SystemExit(f"--sizes: `{size}` is not a size like 5k, 20k or 5000")
-    return int(m.group(1)) * (1000 if m.group(2) else 1)
+        raise SystemExit(f"--sizes: `{size}` is not a size like 5k, 20k, 1m or 5000")
+    return int(m.group(1)) * {"": 1, "k": 1000, "m": 1000_000}[m.group(2)]
 
 
 def run(cmd: list[str] | str, out: Path | None = None) -> subprocess.CompletedProcess[str]:
@@ -118,8 +132,30 @@ def box_length(pack: Path) -> float:
     return float(m.group(1))
 
 
-def ensure_packing(size: str, peers: Path, regenerate: bool) -> tuple[Path, float]:
+def is_cube(box: Box) -> bool:
+    return box[0] == box[1] == box[2]
+
+
+def ensure_tiled(size: str, peers: Path, regenerate: bool) -> tuple[Path, Box]:
+    """data/tiled<size>.data: the settled source size's packing tiled (tile_packing.py)."""
+    src_size, tile = TILED[size]
+    src, src_box = ensure_packing(src_size, peers, regenerate)
+    out = DATA / f"tiled{size}.data"
+    if regenerate or not out.exists() or out.stat().st_mtime < src.stat().st_mtime:
+        log(f"[{size}] tiling settled{src_size}.data {tile[0]}x{tile[1]}x{tile[2]} (tile_packing.py) ...")
+        tile_packing.write_tiled(tile_packing.read_packing(src), out, src_box[0], tile)
+    with out.open() as f:
+        m = re.search(r"box=([^ ]+)", f.readline())
+    if not m:
+        raise SystemExit(f"compare.py: {out}: no `box=` in the title line (remove it to remake it)")
+    lx, ly, lz = (float(x) for x in m.group(1).split(","))
+    return out, (lx, ly, lz)
+
+
+def ensure_packing(size: str, peers: Path, regenerate: bool) -> tuple[Path, Box]:
     """data/pack<size>.data (gen_packing.py) and data/settled<size>.data (LIGGGHTS settle)."""
+    if size in TILED:
+        return ensure_tiled(size, peers, regenerate)
     pack, settled = DATA / f"pack{size}.data", DATA / f"settled{size}.data"
     if regenerate:
         for f in (pack, settled):
@@ -172,7 +208,7 @@ def ensure_packing(size: str, peers: Path, regenerate: bool) -> tuple[Path, floa
         if p.returncode != 0 or not tmp.exists():
             fail(f"LIGGGHTS settle failed (log: benches/peers/logs/prep{size}.out)", p)
         tmp.rename(settled)
-    return settled, length
+    return settled, (length, length, length)
 
 
 def build_runner() -> Path:
@@ -217,7 +253,7 @@ def time_v(files: list[Path]) -> tuple[int, float]:
 
 
 def run_pavegrid(
-    exe: Path, data: Path, length: float, p: int, ns: int, nb: int, tag: str
+    exe: Path, data: Path, box: Box, p: int, ns: int, nb: int, tag: str, final_rebuild: bool = False
 ) -> dict[str, object]:
     tf = LOGS / f"{tag}.time"
     cmd = [
@@ -227,8 +263,7 @@ def run_pavegrid(
         str(tf),
         str(exe),
         str(data),
-        "--length",
-        repr(length),
+        *(["--length", repr(box[0])] if is_cube(box) else ["--box", *map(repr, box)]),
         "--threads",
         str(p),
         "--settle",
@@ -239,6 +274,7 @@ def run_pavegrid(
         str(SKIN),
         "--gravity-factor",
         f"{GFAC:g}",
+        *(["--final-rebuild"] if final_rebuild else []),
     ]
     r = run(cmd, LOGS / f"{tag}.out")
     res = [ln for ln in r.stdout.splitlines() if ln.startswith("RESULT")]
@@ -271,14 +307,15 @@ THERMO = re.compile(r"^\s+(\d+)\s+(\d+)\s+([-0-9.eE+]+)\s+([0-9.eE+-]+)\s+([0-9.
 
 
 def run_liggghts(
-    peers: Path, data: Path, length: float, p: int, ns: int, nb: int, tag: str
+    peers: Path, data: Path, box: Box, p: int, ns: int, nb: int, tag: str
 ) -> dict[str, object]:
     for old in LOGS.glob(f"{tag}.time.*"):
         old.unlink()
+    sides = f"-var L {box[0]!r}" if is_cube(box) else f"-var Lx {box[0]!r} -var Ly {box[1]!r} -var Lz {box[2]!r}"
     lig = (
         f"liggghts -in {shlex.quote(str(peers / 'in.liggghts'))} -log none "
         f"-var data {shlex.quote(str(data))} "
-        f"-var L {length!r} -var nsettle {ns} -var nbench {nb} -var skin {SKIN} -var gfac {GFAC:g}"
+        f"{sides} -var nsettle {ns} -var nbench {nb} -var skin {SKIN} -var gfac {GFAC:g}"
     )
     # One /usr/bin/time per rank (the peak RSS is summed over ranks), as run_all.sh.
     inner = f"/usr/bin/time -v -o {shlex.quote(str(LOGS / tag))}.time.$OMPI_COMM_WORLD_RANK {lig}"
@@ -312,7 +349,10 @@ def run_liggghts(
     }
 
 
-def run_yade(peers: Path, data: Path, length: float, p: int, ns: int, nb: int, tag: str) -> dict[str, object]:
+def run_yade(peers: Path, data: Path, box: Box, p: int, ns: int, nb: int, tag: str) -> dict[str, object]:
+    if not is_cube(box):
+        raise RuntimeError("bench_yade.py takes a cube only")
+    length = box[0]
     tf = LOGS / f"{tag}.time"
     cmd = [
         "/usr/bin/time",
@@ -483,12 +523,29 @@ def targets(
     idle: bool,
 ) -> list[str]:
     """The issue's targets, measured (only meaningful on an idle machine)."""
-    if "pavegrid" not in codes or "liggghts" not in codes:
+    if "pavegrid" not in codes:
         return []
     out = ["", "Targets (issue): measured, met?", ""]
 
     def mark(ok: bool) -> str:
         return ("met" if ok else "**not met**") + ("" if idle else " (not valid: the machine was not idle)")
+
+    # A tiled size: per thread within 25 % of its source size's rate, at most 1 kB per ball.
+    for size in sizes:
+        src = TILED.get(size, ("",))[0]
+        for p in threads:
+            r = med(size, p, "pavegrid", "pss") / med(src, p, "pavegrid", "pss") if src in sizes else float("nan")
+            if r == r:
+                out.append(
+                    f"* {size}, {p} thread(s): pavegrid's particle-steps/s ÷ its {src} figure = {r:.2f} "
+                    f"(target ≥ 0.75, within 25 %): {mark(r >= 0.75)}"
+                )
+            b = med(size, p, "pavegrid", "rss_kb") * 1024 / size_count(size) if src else float("nan")
+            if b == b:
+                ok = "met" if b <= 1000 else "**not met**"
+                out.append(f"* {size}, {p} thread(s): pavegrid peak RSS per ball {b:.0f} B (target ≤ 1000 B): {ok}")
+    if "liggghts" not in codes:
+        return out if len(out) > 3 else []
 
     p1 = threads[0]
     for size in sizes:
@@ -570,6 +627,11 @@ def main() -> int:
     ap.add_argument("--no-install", action="store_true", help="do not apt-get install missing peers")
     ap.add_argument("--regenerate", action="store_true", help="remake the packings even if cached")
     ap.add_argument(
+        "--final-rebuild",
+        action="store_true",
+        help="pavegrid: one more contact detection after the timed steps (in its peak memory)",
+    )
+    ap.add_argument(
         "--wait-idle",
         type=float,
         default=0.0,
@@ -618,10 +680,12 @@ def main() -> int:
     results: list[dict] = []
     jsonl = LOGS / "results.jsonl"
     for size in args.sizes:
-        data, length = systems[size]
+        data, box = systems[size]
         for rep in range(args.repeats):
             for p in threads:
                 for code in codes:
+                    if code == "yade" and size in TILED:
+                        continue  # a cube only, and ~19 kB per particle
                     tag = f"{code}_{size}_p{p}_r{rep}"
                     busy, ticks0 = wait_idle(args.wait_idle)
                     load = loadavg()
@@ -641,11 +705,13 @@ def main() -> int:
                     try:
                         if code == "pavegrid":
                             assert exe is not None
-                            rec |= run_pavegrid(exe, data, length, p, args.settle, steps[size], tag)
+                            rec |= run_pavegrid(
+                                exe, data, box, p, args.settle, steps[size], tag, args.final_rebuild
+                            )
                         elif code == "liggghts":
-                            rec |= run_liggghts(peers, data, length, p, args.settle, steps[size], tag)
+                            rec |= run_liggghts(peers, data, box, p, args.settle, steps[size], tag)
                         else:
-                            rec |= run_yade(peers, data, length, p, args.settle, steps[size], tag)
+                            rec |= run_yade(peers, data, box, p, args.settle, steps[size], tag)
                         rec["ok"] = True
                     except (RuntimeError, AttributeError, ValueError, KeyError, OSError) as e:
                         rec |= {"ok": False, "error": str(e)}
