@@ -664,9 +664,16 @@ fn run(a: &Args) -> Result<(), String> {
     drop(df);
     heap.end("add_balls");
     let mem_added = rss_now_and_peak();
+    // The first contact detection alone (`create_contacts_within` rebuilds when due and then adds
+    // no contact: every pair within a gap of 0 is within the skin), then the rest of `prepare`
+    // (the priming force pass, the time-step check), so the MEMORY line has each one's peak.
+    heap.start();
+    m.create_contacts_within(0.0).map_err(|e| e.to_string())?;
+    heap.end("detect");
+    let mem_detected = rss_now_and_peak();
     heap.start();
     m.prepare().map_err(|e| e.to_string())?;
-    heap.end("prepare");
+    heap.end("prime_and_check");
     let mem_built = rss_now_and_peak();
     let (worst, n_bb, n_bw) = dashpot_check(&m, a.restitution);
     println!(
@@ -730,7 +737,7 @@ fn run(a: &Args) -> Result<(), String> {
         mem_final = format!(" after_final_rebuild={}", rss_now_and_peak());
     }
     println!(
-        "MEMORY pavegrid VmRSS/VmHWM kB: after_read={mem_read} after_add_balls={mem_added} after_build={mem_built} \
+        "MEMORY pavegrid VmRSS/VmHWM kB: after_read={mem_read} after_add_balls={mem_added} after_detect={mem_detected} after_build={mem_built} \
 after_warmup={mem_settled} after_timed={mem_timed}{mem_final} | heap MB live/peak-in-phase: {} | heap by capacity: \
 ball columns {} B, hill contact arrays {} B ({} B per HillState, {} + {} contacts)",
         heap.0.join(" "),
