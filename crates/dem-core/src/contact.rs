@@ -346,7 +346,20 @@ impl<'a> ChunkKeys<'a> {
     #[inline(always)]
     #[allow(unsafe_code)]
     pub(crate) fn ends(&self, k: usize) -> (End<'a>, End<'a>) {
-        let (i, j) = self.keys[k];
+        assert!(k < self.keys.len(), "contact {k} beyond the chunk's {}", self.keys.len());
+        // SAFETY: checked just above.
+        unsafe { self.ends_unchecked(k) }
+    }
+    /// [`ChunkKeys::ends`] without the check of `k`.
+    ///
+    /// # Safety
+    /// `k` is below [`ChunkKeys::len`].
+    #[inline(always)]
+    #[allow(unsafe_code)]
+    pub(crate) unsafe fn ends_unchecked(&self, k: usize) -> (End<'a>, End<'a>) {
+        debug_assert!(k < self.keys.len());
+        // SAFETY: the caller's contract.
+        let (i, j) = unsafe { *self.keys.get_unchecked(k) };
         let (i, j) = (i as usize, j as usize);
         let v = &self.view;
         debug_assert!(i < v.len && j < v.len);

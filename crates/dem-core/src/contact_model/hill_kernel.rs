@@ -167,6 +167,19 @@ mod avx2 {
         _mm256_blendv_pd(b, a, m)
     }
 
+    /// Writes one lane of [`V3::rows`] into `dst`.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    #[allow(unsafe_code)]
+    fn put(dst: &mut Vec3, (xy, z): (__m128d, __m128d)) {
+        let p = dst.as_mut_ptr();
+        // SAFETY: a `Vec3` is three contiguous f64: (x, y) at `p`, z at `p + 2`.
+        unsafe {
+            _mm_storeu_pd(p, xy);
+            _mm_store_sd(p.add(2), z);
+        }
+    }
+
     impl V3 {
         #[target_feature(enable = "avx2")]
         #[inline]
@@ -174,14 +187,46 @@ mod avx2 {
             let z = _mm256_setzero_pd();
             V3 { x: z, y: z, z }
         }
+        /// The lanes of four 3-vectors: each vector's (x, y) pair in one 128-bit load, the
+        /// pairs of lanes 0 and 2 and of 1 and 3 in one register each, and x and y split out
+        /// by two unpacks (pure moves: the bits are the vectors').
         #[target_feature(enable = "avx2")]
         #[inline]
+        #[allow(unsafe_code)]
         fn gather(v: [&Vec3; W]) -> V3 {
+            // SAFETY: a `Vec3` is three contiguous f64 (nalgebra's array storage), so each
+            // pointer reads two f64 inside its vector.
+            let (a, b, c, d) = unsafe {
+                (
+                    _mm_loadu_pd(v[0].as_ptr()),
+                    _mm_loadu_pd(v[1].as_ptr()),
+                    _mm_loadu_pd(v[2].as_ptr()),
+                    _mm_loadu_pd(v[3].as_ptr()),
+                )
+            };
+            let ac = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(a), c); // x0 y0 x2 y2
+            let bd = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(b), d); // x1 y1 x3 y3
             V3 {
-                x: _mm256_set_pd(v[3].x, v[2].x, v[1].x, v[0].x),
-                y: _mm256_set_pd(v[3].y, v[2].y, v[1].y, v[0].y),
+                x: _mm256_unpacklo_pd(ac, bd),
+                y: _mm256_unpackhi_pd(ac, bd),
                 z: _mm256_set_pd(v[3].z, v[2].z, v[1].z, v[0].z),
             }
+        }
+        /// Lane `l`'s vector as (x, y) and (z, ·) halves, for [`put`]: the inverse moves of
+        /// [`V3::gather`].
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        fn rows(self) -> [(__m128d, __m128d); W] {
+            let lo = _mm256_unpacklo_pd(self.x, self.y); // x0 y0 x2 y2
+            let hi = _mm256_unpackhi_pd(self.x, self.y); // x1 y1 x3 y3
+            let z01 = _mm256_castpd256_pd128(self.z);
+            let z23 = _mm256_extractf128_pd::<1>(self.z);
+            [
+                (_mm256_castpd256_pd128(lo), z01),
+                (_mm256_castpd256_pd128(hi), _mm_unpackhi_pd(z01, z01)),
+                (_mm256_extractf128_pd::<1>(lo), z23),
+                (_mm256_extractf128_pd::<1>(hi), _mm_unpackhi_pd(z23, z23)),
+            ]
         }
         #[target_feature(enable = "avx2")]
         #[inline]
@@ -406,7 +451,11 @@ mod avx2 {
             let full = queued - queued % W;
             for q in (0..full).step_by(W) {
                 let idx = [queue[q], queue[q + 1], queue[q + 2], queue[q + 3]];
-                bad = bad.min(group(keys, idx, st, os, dt, ratio));
+                // SAFETY: the queue holds contacts `k` of `b0..b1`, below `n`, the length of
+                // the shortest of `keys`, `st` and `os`; each at most once.
+                #[allow(unsafe_code)]
+                let b = unsafe { group(keys, idx, st, os, dt, ratio) };
+                bad = bad.min(b);
             }
             // The last one to three: the scalar path (its fast-path test fails again, and a
             // failing `open_update` changes nothing).
@@ -429,9 +478,14 @@ mod avx2 {
 
     /// Four contacts off the fast path (closed, or wet) at indices `idx`; returns the smallest
     /// of them that overlaps more than `ratio` × the smaller radius, or `usize::MAX`.
+    ///
+    /// # Safety
+    /// Every index of `idx` is below the lengths of `keys`, `st` and `os` (they are read and
+    /// written without bounds checks).
     #[target_feature(enable = "avx2")]
     #[inline(never)]
-    fn group(
+    #[allow(unsafe_code)]
+    unsafe fn group(
         keys: ChunkKeys,
         idx: [usize; W],
         st: &mut [HillState],
@@ -441,27 +495,29 @@ mod avx2 {
     ) -> usize {
         // Explicit lanes, no closures: a closure here once stayed out of line (an extra call
         // per field and group).
-        let e = [
-            keys.ends(idx[0]),
-            keys.ends(idx[1]),
-            keys.ends(idx[2]),
-            keys.ends(idx[3]),
-        ];
-        let s: [&HillState; W] = [&st[idx[0]], &st[idx[1]], &st[idx[2]], &st[idx[3]]];
-        let p1 = V3::gather([e[0].0.0, e[1].0.0, e[2].0.0, e[3].0.0]);
-        let v1 = V3::gather([e[0].0.1, e[1].0.1, e[2].0.1, e[3].0.1]);
-        let w1 = V3::gather([e[0].0.2, e[1].0.2, e[2].0.2, e[3].0.2]);
-        let p2 = V3::gather([e[0].1.0, e[1].1.0, e[2].1.0, e[3].1.0]);
-        let v2 = V3::gather([e[0].1.1, e[1].1.1, e[2].1.1, e[3].1.1]);
-        let w2 = V3::gather([e[0].1.2, e[1].1.2, e[2].1.2, e[3].1.2]);
-        let r1 = lanes([e[0].0.3, e[1].0.3, e[2].0.3, e[3].0.3]);
-        let r2 = lanes([e[0].1.3, e[1].1.3, e[2].1.3, e[3].1.3]);
-        let kn = lanes([s[0].kn_coef, s[1].kn_coef, s[2].kn_coef, s[3].kn_coef]);
-        let ks = lanes([s[0].ks_coef, s[1].ks_coef, s[2].ks_coef, s[3].ks_coef]);
-        let eta_n = lanes([s[0].eta_n, s[1].eta_n, s[2].eta_n, s[3].eta_n]);
-        let eta_s = lanes([s[0].eta_s, s[1].eta_s, s[2].eta_s, s[3].eta_s]);
-        let mu = lanes([s[0].friction, s[1].friction, s[2].friction, s[3].friction]);
-        let fs_old = V3::gather([&s[0].fs_h, &s[1].fs_h, &s[2].fs_h, &s[3].fs_h]);
+        debug_assert!(
+            idx.iter()
+                .all(|&k| k < keys.len() && k < st.len() && k < os.len())
+        );
+        // SAFETY (here and at the reads and writes of `st`, `os` below): the caller's contract.
+        let e = unsafe {
+            [
+                keys.ends_unchecked(idx[0]),
+                keys.ends_unchecked(idx[1]),
+                keys.ends_unchecked(idx[2]),
+                keys.ends_unchecked(idx[3]),
+            ]
+        };
+        let s: [&HillState; W] = unsafe {
+            [
+                st.get_unchecked(idx[0]),
+                st.get_unchecked(idx[1]),
+                st.get_unchecked(idx[2]),
+                st.get_unchecked(idx[3]),
+            ]
+        };
+        // Each input is read just before its first use, so that fewer values are live at once
+        // (16 registers hold the four lanes of 16 numbers; the rest spill to the stack).
         let wet = [
             s[0].moisture == Moisture::Wet,
             s[1].moisture == Moisture::Wet,
@@ -470,8 +526,12 @@ mod avx2 {
         ];
         // Geometry (contact::scalar_chunk_bb and contact::kin_ball_ball_from).
         let zero = _mm256_setzero_pd();
+        let p1 = V3::gather([e[0].0.0, e[1].0.0, e[2].0.0, e[3].0.0]);
+        let p2 = V3::gather([e[0].1.0, e[1].1.0, e[2].1.0, e[3].1.0]);
         let d = p2.sub(p1);
         let dist = _mm256_sqrt_pd(d.dot(d));
+        let r1 = lanes([e[0].0.3, e[1].0.3, e[2].0.3, e[3].0.3]);
+        let r2 = lanes([e[0].1.3, e[1].1.3, e[2].1.3, e[3].1.3]);
         let gap = _mm256_sub_pd(_mm256_sub_pd(dist, r1), r2);
         let nd = d.scale(_mm256_div_pd(splat(1.0), dist));
         let xhat = V3 {
@@ -483,29 +543,48 @@ mod avx2 {
         let half_gap = _mm256_mul_pd(splat(0.5), gap);
         let l1 = _mm256_add_pd(r1, half_gap);
         let l2 = _mm256_add_pd(r2, half_gap);
+        let min_r = arr(_mm256_min_pd(r1, r2));
+        let w1 = V3::gather([e[0].0.2, e[1].0.2, e[2].0.2, e[3].0.2]);
+        let w2 = V3::gather([e[0].1.2, e[1].1.2, e[2].1.2, e[3].1.2]);
         let arm = w1.scale(l1).add(w2.scale(l2));
+        let v1 = V3::gather([e[0].0.1, e[1].0.1, e[2].0.1, e[3].0.1]);
+        let v2 = V3::gather([e[0].1.1, e[1].1.1, e[2].1.1, e[3].1.1]);
         let vel = v2.sub(v1).sub(arm.cross(nrm));
         // Step 1 (Eq. 12), per lane and only for wet contacts: the moisture force and rupture.
         let gaps = arr(gap);
         let mut f_m = [0.0; W];
         for l in 0..W {
             if wet[l] {
-                f_m[l] = st[idx[l]].moisture_step(gaps[l]);
+                f_m[l] = unsafe { st.get_unchecked_mut(idx[l]) }.moisture_step(gaps[l]);
             }
         }
         let f_m = lanes(f_m);
-        // Hill::force, Eq. 13-18.
+        // Hill::force, Eq. 13-18 (the moisture step changes no field read below but `moisture`).
+        // SAFETY: the caller's contract.
+        let s: [&HillState; W] = unsafe {
+            [
+                st.get_unchecked(idx[0]),
+                st.get_unchecked(idx[1]),
+                st.get_unchecked(idx[2]),
+                st.get_unchecked(idx[3]),
+            ]
+        };
         let dov = neg(gap);
         let closed = _mm256_cmp_pd::<_CMP_NLE_UQ>(dov, zero); // !(δ ≤ 0)
         let vn = vel.dot(nrm);
         let vs = vel.sub(nrm.scale(vn));
         let sd = _mm256_sqrt_pd(dov);
         let qd = _mm256_sqrt_pd(sd);
+        let eta_n = lanes([s[0].eta_n, s[1].eta_n, s[2].eta_n, s[3].eta_n]);
         let fn_d = _mm256_mul_pd(_mm256_mul_pd(eta_n, qd), vn);
+        let kn = lanes([s[0].kn_coef, s[1].kn_coef, s[2].kn_coef, s[3].kn_coef]);
         let fn_s = _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(neg(kn), dov), sd), fn_d);
+        let mu = lanes([s[0].friction, s[1].friction, s[2].friction, s[3].friction]);
         let c = _mm256_mul_pd(neg(mu), fn_s);
         let cap = _mm256_and_pd(c, _mm256_cmp_pd::<_CMP_GT_OQ>(c, zero)); // c > 0 ? c : 0
+        let ks = lanes([s[0].ks_coef, s[1].ks_coef, s[2].ks_coef, s[3].ks_coef]);
         let ks_t = _mm256_mul_pd(ks, sd);
+        let fs_old = V3::gather([&s[0].fs_h, &s[1].fs_h, &s[2].fs_h, &s[3].fs_h]);
         let fs_h0 = rotate_into_plane(fs_old, nrm);
         let trial = fs_h0.sub(vs.scale(_mm256_mul_pd(ks_t, splat(dt))));
         let tm2 = trial.dot(trial);
@@ -521,7 +600,17 @@ mod avx2 {
                 trial.scale(_mm256_div_pd(cap, _mm256_sqrt_pd(tm2))),
             )
         };
+        let eta_s = lanes([s[0].eta_s, s[1].eta_s, s[2].eta_s, s[3].eta_s]);
         let fs_d = vs.neg().scale(_mm256_mul_pd(eta_s, qd));
+        // The state written back as soon as it is known (δ_o ≤ 0, a wet contact open: shear
+        // history cleared).
+        let fs_new = V3::select(closed, fs_h, V3::zero()).rows();
+        let dov_l = arr(dov);
+        for l in 0..W {
+            let s = unsafe { st.get_unchecked_mut(idx[l]) };
+            s.overlap = dov_l[l];
+            put(&mut s.fs_h, fs_new[l]);
+        }
         let total = fs_h.add(fs_d);
         let t2 = total.dot(total);
         let capped = _mm256_cmp_pd::<_CMP_GT_OQ>(t2, cap2);
@@ -535,30 +624,25 @@ mod avx2 {
             )
         };
         let f_closed = nrm.neg().scale(_mm256_add_pd(fn_s, f_m)).add(fs);
-        // δ_o ≤ 0 (a wet contact, open): the bridge force alone, shear history cleared.
+        // δ_o ≤ 0 (a wet contact, open): the bridge force alone.
         let f_open = nrm.neg().scale(f_m);
         let force = V3::select(closed, f_closed, f_open);
-        let fs_new = V3::select(closed, fs_h, V3::zero());
         // contact::write_out_bb with a zero contact moment.
         let t = nrm.cross(force);
         let m1 = t.scale(l1).neg().sub(V3::zero());
         let m2 = t.scale(l2).neg().add(V3::zero());
-        // Write back.
-        let (dov, min_r) = (arr(dov), arr(_mm256_min_pd(r1, r2)));
-        let (force, m1, m2, fs_new) = (force.arrays(), m1.arrays(), m2.arrays(), fs_new.arrays());
+        // The output.
+        let (force, m1, m2) = (force.rows(), m1.rows(), m2.rows());
         let mut bad = usize::MAX;
         for l in 0..W {
             let k = idx[l];
-            let s = &mut st[k];
-            s.overlap = dov[l];
-            s.fs_h = Vec3::new(fs_new[0][l], fs_new[1][l], fs_new[2][l]);
-            let o = &mut os[k];
-            o.force = Vec3::new(force[0][l], force[1][l], force[2][l]);
-            o.moment1 = Vec3::new(m1[0][l], m1[1][l], m1[2][l]);
-            o.moment2 = Vec3::new(m2[0][l], m2[1][l], m2[2][l]);
+            let o = unsafe { os.get_unchecked_mut(k) };
+            put(&mut o.force, force[l]);
+            put(&mut o.moment1, m1[l]);
+            put(&mut o.moment2, m2[l]);
             // The scalar path compares with ri.min(rj); min_pd differs from f64::min only for
             // NaN radii, which validation rules out.
-            if dov[l] > ratio * min_r[l] {
+            if dov_l[l] > ratio * min_r[l] {
                 bad = bad.min(k);
             }
         }
