@@ -127,6 +127,10 @@ mod avx2 {
 
     const W: usize = 4;
     type F = __m256d;
+    /// Contacts per block of the two passes: small enough that the ends read by the first pass
+    /// are still in L1 for the second.
+    const BLOCK: usize = 128;
+    const _: () = assert!(BLOCK.is_power_of_two());
 
     /// Four 3-vectors, one per lane.
     #[derive(Clone, Copy)]
@@ -422,30 +426,34 @@ mod avx2 {
         let mut bad = usize::MAX;
         // Blocks small enough that the ends read by the first pass are still in L1 for the
         // second.
-        const BLOCK: usize = 128;
         let mut queue = [0usize; BLOCK];
         for b0 in (0..n).step_by(BLOCK) {
             let b1 = (b0 + BLOCK).min(n);
             // Pass 1, without data-dependent branches (open and closed contacts mix at random,
             // so a branch would mispredict often): every contact takes Hill::open_update's
             // writes — the output cleared, δ_o = −g (the full update writes the same δ_o) — and
-            // those off the fast path (closed, or wet) join the queue.
+            // those off the fast path (closed, or wet) join the queue. The gaps four at a time
+            // (the scalar path's operations per lane), the rest per contact.
             let mut queued = 0;
-            for k in b0..b1 {
+            let quads = b0 + (b1 - b0) / W * W;
+            for k in (b0..quads).step_by(W) {
+                // SAFETY: `k + 3 < b1 <= n`, the length of the shortest of `keys`, `st`, `os`.
+                #[allow(unsafe_code)]
+                let gap = unsafe { gaps4(&keys, k) };
+                for (l, &g) in gap.iter().enumerate() {
+                    // SAFETY: as above.
+                    #[allow(unsafe_code)]
+                    let s = unsafe { st.get_unchecked_mut(k + l) };
+                    open_writes(s, g, k + l, &mut queue, &mut queued);
+                }
+                os[k..k + W].fill(ContactOut::default());
+            }
+            for k in quads..b1 {
                 let ((p1, _, _, ri), (p2, _, _, rj)) = keys.ends(k);
                 let d = p2 - p1;
                 let gap = dot3(&d, &d).sqrt() - ri - rj;
-                let s = &mut st[k];
-                // `&`, not `&&`: no branch.
-                let fast = !(gap <= 0.0) & (s.moisture != Moisture::Wet);
-                // A contact that just opened loses its shear history: fs_h ← +0 where
-                // `fast & (δ_o > 0)`, as bit masks (that condition is as random as `fast`).
-                let keep = (!(fast & (s.overlap > 0.0)) as u64).wrapping_neg();
-                s.fs_h = s.fs_h.map(|x| f64::from_bits(x.to_bits() & keep));
-                s.overlap = -gap;
+                open_writes(&mut st[k], gap, k, &mut queue, &mut queued);
                 os[k] = ContactOut::default();
-                queue[queued] = k;
-                queued += (!fast) as usize;
             }
             // Pass 2: the queue, four at a time.
             let full = queued - queued % W;
@@ -474,6 +482,58 @@ mod avx2 {
             }
         }
         bad
+    }
+
+    /// The gaps of contacts `k..k + 4`: (|x₂ − x₁| − R₁) − R₂ per lane, as the scalar path.
+    ///
+    /// # Safety
+    /// `k + 3` is below `keys.len()`.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    #[allow(unsafe_code)]
+    unsafe fn gaps4(keys: &ChunkKeys, k: usize) -> [f64; W] {
+        // SAFETY: the caller's contract.
+        let e = unsafe {
+            [
+                keys.ends_unchecked(k),
+                keys.ends_unchecked(k + 1),
+                keys.ends_unchecked(k + 2),
+                keys.ends_unchecked(k + 3),
+            ]
+        };
+        let p1 = V3::gather([e[0].0.0, e[1].0.0, e[2].0.0, e[3].0.0]);
+        let p2 = V3::gather([e[0].1.0, e[1].1.0, e[2].1.0, e[3].1.0]);
+        let r1 = lanes([e[0].0.3, e[1].0.3, e[2].0.3, e[3].0.3]);
+        let r2 = lanes([e[0].1.3, e[1].1.3, e[2].1.3, e[3].1.3]);
+        let d = p2.sub(p1);
+        arr(_mm256_sub_pd(
+            _mm256_sub_pd(_mm256_sqrt_pd(d.dot(d)), r1),
+            r2,
+        ))
+    }
+
+    /// Pass 1's writes to contact `k`'s state at gap `gap` (the output is cleared by the
+    /// caller), and `k` queued unless it is on the fast path (open and dry).
+    #[inline(always)]
+    fn open_writes(
+        s: &mut HillState,
+        gap: f64,
+        k: usize,
+        queue: &mut [usize; BLOCK],
+        queued: &mut usize,
+    ) {
+        // `&`, not `&&`: no branch on `fast` (open and closed contacts mix at random).
+        let fast = !(gap <= 0.0) & (s.moisture != Moisture::Wet);
+        // A contact that just opened loses its shear history (fs_h ← +0): rare, so a branch
+        // (predicted) costs less than masking every contact's history.
+        if fast & (s.overlap > 0.0) {
+            s.fs_h = Vec3::zeros();
+        }
+        s.overlap = -gap;
+        // `queued < BLOCK` here (a block queues at most its BLOCK contacts): the mask only
+        // spares the bounds check.
+        queue[*queued & (BLOCK - 1)] = k;
+        *queued += (!fast) as usize;
     }
 
     /// Four contacts off the fast path (closed, or wet) at indices `idx`; returns the smallest
