@@ -536,6 +536,30 @@ mod avx2 {
         *queued += (!fast) as usize;
     }
 
+    /// The moisture step (Eq. 12) of the wet ones among contacts `idx` at gaps `gaps`: their
+    /// bridge forces (0 for the dry lanes), and the ruptures.
+    ///
+    /// # Safety
+    /// Every index of `idx` is below `st.len()`.
+    #[cold]
+    #[inline(never)]
+    #[allow(unsafe_code)]
+    unsafe fn moisture4(
+        st: &mut [HillState],
+        idx: [usize; W],
+        wet: [bool; W],
+        gaps: [f64; W],
+    ) -> [f64; W] {
+        let mut f_m = [0.0; W];
+        for l in 0..W {
+            if wet[l] {
+                // SAFETY: the caller's contract.
+                f_m[l] = unsafe { st.get_unchecked_mut(idx[l]) }.moisture_step(gaps[l]);
+            }
+        }
+        f_m
+    }
+
     /// Four contacts off the fast path (closed, or wet) at indices `idx`; returns the smallest
     /// of them that overlaps more than `ratio` × the smaller radius, or `usize::MAX`.
     ///
@@ -611,14 +635,13 @@ mod avx2 {
         let v2 = V3::gather([e[0].1.1, e[1].1.1, e[2].1.1, e[3].1.1]);
         let vel = v2.sub(v1).sub(arm.cross(nrm));
         // Step 1 (Eq. 12), per lane and only for wet contacts: the moisture force and rupture.
-        let gaps = arr(gap);
-        let mut f_m = [0.0; W];
-        for l in 0..W {
-            if wet[l] {
-                f_m[l] = unsafe { st.get_unchecked_mut(idx[l]) }.moisture_step(gaps[l]);
-            }
-        }
-        let f_m = lanes(f_m);
+        // Out of line, so that a dry group (the common case) keeps its registers across it.
+        let f_m = if wet.iter().any(|&w| w) {
+            // SAFETY: the caller's contract.
+            lanes(unsafe { moisture4(st, idx, wet, arr(gap)) })
+        } else {
+            zero
+        };
         // Hill::force, Eq. 13-18 (the moisture step changes no field read below but `moisture`).
         // SAFETY: the caller's contract.
         let s: [&HillState; W] = unsafe {
