@@ -415,27 +415,34 @@ impl<L: ContactLaw> MeshContactArray<L> {
             .sum()
     }
 
-    /// The time-step estimate's row of each pair: the sum of its contacts' rows, or for a pair
+    /// The time-step estimate's row of each pair (see [`Self::row`]).
+    pub(crate) fn rows(&self, balls: &BallStore, out: &mut [StiffRow]) {
+        for (k, row) in out.iter_mut().enumerate().take(self.len()) {
+            *row = self.row(balls, k);
+        }
+    }
+
+    /// The time-step estimate's row of pair `k`: the sum of its contacts' rows, or for a pair
     /// without a touching contact its fresh state's stiffnesses on every axis (see the module
     /// docs).
-    pub(crate) fn rows(&self, balls: &BallStore, out: &mut [StiffRow]) {
-        let pairs = self.keys.iter().zip(&self.slots).zip(&self.fresh);
-        for (((&(i, _), slots), fresh), row) in pairs.zip(out.iter_mut()) {
-            let r = balls.radius[i as usize];
-            let mut acc = StiffRow::default();
-            for c in slots {
-                let x = stiff_row(&L::stiffness(&c.state), &v3(c.normal), r + 0.5 * c.gap, 0.0);
-                acc.trans += x.trans;
-                acc.rot1 += x.rot1;
-            }
-            if slots.is_empty() {
-                let st = L::stiffness(fresh);
-                let k = st.kn.max(st.ks);
-                acc.trans = Vec3::repeat(k);
-                acc.rot1 = Vec3::repeat(st.ks * r * r + st.kb + st.kt);
-            }
-            *row = acc;
+    #[inline]
+    pub(crate) fn row(&self, balls: &BallStore, k: usize) -> StiffRow {
+        let (i, _) = self.keys[k];
+        let (slots, fresh) = (&self.slots[k], &self.fresh[k]);
+        let r = balls.radius[i as usize];
+        let mut acc = StiffRow::default();
+        for c in slots {
+            let x = stiff_row(&L::stiffness(&c.state), &v3(c.normal), r + 0.5 * c.gap, 0.0);
+            acc.trans += x.trans;
+            acc.rot1 += x.rot1;
         }
+        if slots.is_empty() {
+            let st = L::stiffness(fresh);
+            let k = st.kn.max(st.ks);
+            acc.trans = Vec3::repeat(k);
+            acc.rot1 = Vec3::repeat(st.ks * r * r + st.kb + st.kt);
+        }
+        acc
     }
 }
 

@@ -193,3 +193,30 @@ fn removing_a_wall_keeps_the_others_and_their_areas() {
     assert_eq!(m.wall_area(1), areas[1]);
     assert!(m.wall_area(4) < areas[4]);
 }
+
+/// The time-step estimate's ways (a kept table of rows or each row evaluated where a ball sums
+/// it; every ball's sums kept or each chunk's limit taken straight away) give the same limit,
+/// bit for bit, and the same ball; only the estimate that runs every cycle keeps the table.
+#[test]
+fn every_way_of_the_time_step_estimate_gives_the_same_bits() {
+    use crate::TimeStep;
+    let mut m = model();
+    m.cycle(2000).unwrap();
+    assert!(m.contacts().len() > 1000);
+    let mut est = |auto: bool, sums: bool| {
+        m.params.time_step = if auto {
+            TimeStep::AUTO
+        } else {
+            TimeStep::Fixed(1e-9)
+        };
+        let ((limit, who), s) = m.estimate(sums);
+        assert_eq!(s.is_some(), sums);
+        assert_eq!(m.stiff_rows.is_empty(), !auto);
+        (limit.to_bits(), who)
+    };
+    let want = est(true, true);
+    assert!(want.1 != usize::MAX);
+    for (auto, sums) in [(true, false), (false, true), (false, false)] {
+        assert_eq!(est(auto, sums), want, "auto {auto}, sums {sums}");
+    }
+}

@@ -4,22 +4,36 @@
 use super::*;
 use crate::contact::ContactKernel;
 
+/// Where the per-ball sums read each contact's stiffness row.
+#[derive(Clone, Copy)]
+enum Rows<'a> {
+    /// A table of every contact's row, filled in one pass over the contact arrays.
+    Table(&'a [StiffRow]),
+    /// Each row evaluated where it is summed, once per end of its contact.
+    Each,
+}
+
+/// A stable limit m/k (squared) and the index of the ball that sets it (`usize::MAX`: none).
+type Limit = (f64, usize);
+
 impl Model {
-    /// Per-ball diagonal stiffnesses (translational, rotational) from the current contact states.
-    ///
-    /// Each contact's stiffness row is evaluated once, in a pass over the contact arrays in
-    /// memory order, into a scratch buffer kept by the model; each ball then sums its rows in its
-    /// CSR order (the same order, so the same bits, as evaluating each contact once per end).
+    /// Whether the estimate runs every cycle (the automatic step or density scaling, with a
+    /// `timestep_interval` of 1): only then is the row table kept between estimates.
+    fn estimates_every_cycle(&self) -> bool {
+        (matches!(self.params.time_step, TimeStep::Auto(_)) || self.params.density_scaling)
+            && self.params.timestep_interval == 1
+    }
+
+    /// Every contact's stiffness row into `rows` (global contact order), in a pass over the
+    /// contact arrays in memory order.
     #[allow(unused_assignments)] // the last array of `for_each_contact_array!` advances offsets nobody reads
-    fn ball_stiffness(&mut self) -> (Vec<Vec3>, Vec<Vec3>) {
-        let mut rows = std::mem::take(&mut self.stiff_rows);
-        let n = self.balls.len();
+    fn fill_rows(&self, rows: &mut Vec<StiffRow>) {
         let c = &self.contacts;
         // Every row is overwritten below, so only a grown buffer is initialised.
         rows.resize(c.len() + self.mesh_contacts.len(), StiffRow::default());
         let (balls, walls) = (&self.balls, &self.walls);
         // Each array's rows, in the arrays' fixed order (the order `Csr::build` numbers them).
-        let mut rest: &mut [StiffRow] = &mut rows;
+        let mut rest: &mut [StiffRow] = rows;
         for_each_contact_array_ref!(c, |a, bb, L| {
             let (rs, tail) = std::mem::take(&mut rest).split_at_mut(a.len());
             rest = tail;
@@ -45,84 +59,117 @@ impl Model {
             rest = tail;
             a.rows(balls, rs);
         });
-        let mut kt = vec![Vec3::zeros(); n];
-        let mut kr = vec![Vec3::zeros(); n];
-        let csr = &self.csr;
-        let table = &rows;
-        kt.par_chunks_mut(CHUNK)
-            .zip(kr.par_chunks_mut(CHUNK))
-            .enumerate()
-            .for_each(|(ci, (ts, rs))| {
-                for (k, (t, r)) in ts.iter_mut().zip(rs.iter_mut()).enumerate() {
-                    let b = ci * CHUNK + k;
-                    let (as_end1, as_end2) = csr.of(b);
-                    for &g in as_end1 {
-                        let x = &table[g as usize];
-                        *t += x.trans;
-                        *r += x.rot1;
+    }
+
+    /// The stiffness row of contact `g` (global contact order), evaluated as [`Self::fill_rows`]
+    /// does (the per-contact row of a model's `rows_bb` gives the same bits as
+    /// [`contact::scalar_row_bb`]).
+    #[inline]
+    #[allow(unused_assignments)] // the last array of the macros advances an offset nobody reads
+    fn contact_row(&self, g: usize) -> StiffRow {
+        let (balls, walls) = (&self.balls, &self.walls);
+        let mut off = 0usize;
+        for_each_contact_array_ref!(self.contacts, |a, bb, L| {
+            if g < off + a.len() {
+                let k = g - off;
+                return if bb {
+                    contact::scalar_row_bb::<L>(a.keys[k], &a.state[k], &balls.pos, &balls.radius)
+                } else {
+                    contact::stiffness_row_bw(a, balls, walls, k)
+                };
+            }
+            off += a.len();
+        });
+        crate::for_each_mesh_array_ref!(self.mesh_contacts, |a, L| {
+            if g < off + a.len() {
+                return a.row(balls, g - off);
+            }
+            off += a.len();
+        });
+        unreachable!("contact {g} beyond the contact arrays")
+    }
+
+    /// Ball `b`'s diagonal stiffnesses (translational, rotational): its contacts' rows summed in
+    /// its CSR order (those where it is end 1, then those where it is end 2, each in the global
+    /// order), from either source of rows: the same bits.
+    #[inline]
+    fn ball_sums(&self, rows: Rows, b: usize) -> (Vec3, Vec3) {
+        let (as_end1, as_end2) = self.csr.of(b);
+        let row = |g: u32| match rows {
+            Rows::Table(t) => t[g as usize],
+            Rows::Each => self.contact_row(g as usize),
+        };
+        let (mut t, mut r) = (Vec3::zeros(), Vec3::zeros());
+        for &g in as_end1 {
+            let x = row(g);
+            t += x.trans;
+            r += x.rot1;
+        }
+        for &g in as_end2 {
+            let x = row(g);
+            t += x.trans;
+            r += x.rot2;
+        }
+        (t, r)
+    }
+
+    /// The stable-step estimate (see [`Self::stable_limit`]) and, when `sums` is asked for or
+    /// clumps need them, every ball's diagonal stiffnesses (translational, rotational).
+    ///
+    /// The rows come from a table kept by the model when the estimate runs every cycle (one pass
+    /// over the contacts, in memory order); otherwise each is evaluated where a ball sums it
+    /// (twice per contact, nothing kept: a fixed step's check after a rebuild needs no buffer
+    /// of 72 B per contact). Without per-ball sums to return, each chunk of balls sums into a
+    /// chunk-sized buffer and takes its limit straight away.
+    pub(super) fn estimate(&mut self, sums: bool) -> (Limit, Option<(Vec<Vec3>, Vec<Vec3>)>) {
+        let table = if self.estimates_every_cycle() {
+            let mut t = std::mem::take(&mut self.stiff_rows);
+            self.fill_rows(&mut t);
+            Some(t)
+        } else {
+            self.stiff_rows = Vec::new();
+            None
+        };
+        let rows = table.as_deref().map_or(Rows::Each, Rows::Table);
+        let out = if sums || !self.clumps.is_empty() {
+            let n = self.balls.len();
+            let mut kt = vec![Vec3::zeros(); n];
+            let mut kr = vec![Vec3::zeros(); n];
+            kt.par_chunks_mut(CHUNK)
+                .zip(kr.par_chunks_mut(CHUNK))
+                .enumerate()
+                .for_each(|(ci, (ts, rs))| {
+                    for (k, (t, r)) in ts.iter_mut().zip(rs.iter_mut()).enumerate() {
+                        (*t, *r) = self.ball_sums(rows, ci * CHUNK + k);
                     }
-                    for &g in as_end2 {
-                        let x = &table[g as usize];
-                        *t += x.trans;
-                        *r += x.rot2;
-                    }
+                });
+            let limit = self.stable_limit(&kt, &kr);
+            (limit, Some((kt, kr)))
+        } else {
+            let (t2, who) = self.fold_limits(|r| {
+                let mut kt = [Vec3::zeros(); CHUNK];
+                let mut kr = [Vec3::zeros(); CHUNK];
+                for (k, i) in r.clone().enumerate() {
+                    (kt[k], kr[k]) = self.ball_sums(rows, i);
                 }
+                let m = r.len();
+                self.chunk_limit(r, &kt[..m], &kr[..m])
             });
-        self.stiff_rows = rows;
-        (kt, kr)
+            ((t2.sqrt(), who), None)
+        };
+        if let Some(t) = table {
+            self.stiff_rows = t;
+        }
+        out
     }
 
     /// The stable-step estimate min √(m/k) over balls and their free components (PFC), and the
     /// index of the ball that sets it (`usize::MAX` when no contact constrains any ball).
-    fn stable_limit(&self, kt: &[Vec3], kr: &[Vec3]) -> (f64, usize) {
-        let b = &self.balls;
-        let n = b.len();
-        // √ and m/k are monotone and correctly rounded, so min √(m/k) = √(m / max k): one
-        // division per ball and kind and one square root in all give the same bits as taking
-        // √(m/k) of every component. (Only which ball is named can differ, and only where two
-        // balls' limits differ by less than the rounding of √.)
-        let limits: Vec<(f64, usize)> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|ci| {
-                let mut best = (f64::INFINITY, usize::MAX);
-                for i in ci * CHUNK..((ci + 1) * CHUNK).min(n) {
-                    // A fixed component is not integrated, so it sets no limit (its contacts
-                    // still stiffen the free balls they touch).
-                    if b.is_pebble(i) {
-                        // Its clump's limit is taken below.
-                        continue;
-                    }
-                    let fix = b.fix[i];
-                    let (mut kt_max, mut kr_max) = (0.0f64, 0.0f64);
-                    for a in 0..3 {
-                        if kt[i][a] > kt_max && !fix.translation(a) {
-                            kt_max = kt[i][a];
-                        }
-                        if kr[i][a] > kr_max && !fix.rotation(a) {
-                            kr_max = kr[i][a];
-                        }
-                    }
-                    if kt_max > 0.0 {
-                        let t2 = b.mass[i] / kt_max;
-                        if t2 < best.0 {
-                            best = (t2, i);
-                        }
-                    }
-                    if kr_max > 0.0 {
-                        let t2 = b.inertia[i] / kr_max;
-                        if t2 < best.0 {
-                            best = (t2, i);
-                        }
-                    }
-                }
-                best
-            })
-            .collect();
-        let (mut t2, mut who) =
-            limits.into_iter().fold(
-                (f64::INFINITY, usize::MAX),
-                |a, x| if x.0 < a.0 { x } else { a },
-            );
+    fn stable_limit(&self, kt: &[Vec3], kr: &[Vec3]) -> Limit {
+        let (mut t2, mut who) = self.fold_limits(|r| {
+            let (a, b) = (&kt[r.clone()], &kr[r.clone()]);
+            self.chunk_limit(r, a, b)
+        });
         if !self.clumps.is_empty() {
             let c = self.clump_limit(kt, kr);
             if c.0 < t2 {
@@ -130,6 +177,62 @@ impl Model {
             }
         }
         (t2.sqrt(), who)
+    }
+
+    /// `chunk(r)` for every chunk of `CHUNK` balls (in parallel), the smallest first one
+    /// (`(∞, usize::MAX)` for none). Fixed chunks, so the same bits for any thread count.
+    fn fold_limits(&self, chunk: impl Fn(std::ops::Range<usize>) -> Limit + Sync) -> Limit {
+        let n = self.balls.len();
+        let limits: Vec<Limit> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|ci| chunk(ci * CHUNK..((ci + 1) * CHUNK).min(n)))
+            .collect();
+        limits.into_iter().fold(
+            (f64::INFINITY, usize::MAX),
+            |a, x| if x.0 < a.0 { x } else { a },
+        )
+    }
+
+    /// The smallest m/k (squared limit) of balls `r` (their stiffnesses `kt`, `kr`, indexed
+    /// from `r.start`), and the ball that sets it.
+    fn chunk_limit(&self, r: std::ops::Range<usize>, kt: &[Vec3], kr: &[Vec3]) -> Limit {
+        let b = &self.balls;
+        // √ and m/k are monotone and correctly rounded, so min √(m/k) = √(m / max k): one
+        // division per ball and kind and one square root in all give the same bits as taking
+        // √(m/k) of every component. (Only which ball is named can differ, and only where two
+        // balls' limits differ by less than the rounding of √.)
+        let mut best = (f64::INFINITY, usize::MAX);
+        for (i, (kt, kr)) in r.zip(kt.iter().zip(kr)) {
+            // A fixed component is not integrated, so it sets no limit (its contacts
+            // still stiffen the free balls they touch).
+            if b.is_pebble(i) {
+                // Its clump's limit is taken below.
+                continue;
+            }
+            let fix = b.fix[i];
+            let (mut kt_max, mut kr_max) = (0.0f64, 0.0f64);
+            for a in 0..3 {
+                if kt[a] > kt_max && !fix.translation(a) {
+                    kt_max = kt[a];
+                }
+                if kr[a] > kr_max && !fix.rotation(a) {
+                    kr_max = kr[a];
+                }
+            }
+            if kt_max > 0.0 {
+                let t2 = b.mass[i] / kt_max;
+                if t2 < best.0 {
+                    best = (t2, i);
+                }
+            }
+            if kr_max > 0.0 {
+                let t2 = b.inertia[i] / kr_max;
+                if t2 < best.0 {
+                    best = (t2, i);
+                }
+            }
+        }
+        best
     }
 
     fn record_limit(&mut self, limit: f64, who: usize) {
@@ -147,10 +250,9 @@ impl Model {
         if self.balls.is_empty() {
             return Ok(());
         }
-        let (kt, kr) = self.ball_stiffness();
-        let (limit, who) = self.stable_limit(&kt, &kr);
+        let ((limit, who), sums) = self.estimate(self.params.density_scaling);
         self.record_limit(limit, who);
-        if self.params.density_scaling {
+        if let Some((kt, kr)) = sums.filter(|_| self.params.density_scaling) {
             let dt = self.dt;
             let s = self.params.safety_factor;
             let b = &mut self.balls;
@@ -198,8 +300,7 @@ impl Model {
         {
             return Ok(());
         }
-        let (kt, kr) = self.ball_stiffness();
-        let (limit, who) = self.stable_limit(&kt, &kr);
+        let ((limit, who), _) = self.estimate(false);
         self.record_limit(limit, who);
         self.check_fixed_step(limit, who)
     }
