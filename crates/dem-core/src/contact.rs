@@ -68,23 +68,50 @@ impl<L: ContactLaw> ContactArray<L> {
         self.entry.truncate(w);
         self.state.truncate(w);
     }
-    /// Merges sorted new contacts into the sorted array.
-    pub(crate) fn merge(&mut self, mut new: Vec<((u32, u32), u32, L::State)>, ball_ball: bool) {
+    /// Adds a contact at the end (the order is restored by [`Self::merge`] into a sorted array).
+    pub(crate) fn push(&mut self, key: (u32, u32), entry: u32, state: L::State) {
+        self.keys.push(key);
+        self.entry.push(entry);
+        self.state.push(state);
+    }
+    /// Room for exactly `k` more contacts in each column.
+    pub(crate) fn reserve_exact(&mut self, k: usize) {
+        self.keys.reserve_exact(k);
+        self.entry.reserve_exact(k);
+        self.state.reserve_exact(k);
+    }
+    /// Merges new contacts (in any order: they are sorted first, stably, so contacts with the
+    /// same key keep their order) into the sorted array. An empty array takes the new columns
+    /// over as they are; otherwise they are merged in place from the back (no second copy of the
+    /// arrays), old items before new ones with the same key, and the columns grow to their exact
+    /// new length (no doubling of their capacity).
+    pub(crate) fn merge(&mut self, mut new: ContactArray<L>, ball_ball: bool) {
         if new.is_empty() {
             return;
         }
         let key = |k: (u32, u32)| if ball_ball { sort_key(k) } else { k };
-        new.sort_by_key(|x| key(x.0));
-        // In place, from the back (no second copy of the arrays): old items stay before new ones
-        // with the same key.
+        if !new.keys.is_sorted_by_key(|&k| key(k)) {
+            let mut idx: Vec<u32> = (0..new.len() as u32).collect();
+            idx.sort_by_key(|&r| key(new.keys[r as usize]));
+            let mut seen = vec![false; idx.len()];
+            permute_in_place(&mut new.keys, &idx, &mut seen);
+            permute_in_place(&mut new.entry, &idx, &mut seen);
+            permute_in_place(&mut new.state, &idx, &mut seen);
+        }
+        if self.is_empty() {
+            *self = new;
+            return;
+        }
         let (m, k) = (self.keys.len(), new.len());
-        let fill = new[0];
+        self.reserve_exact(k);
+        let fill = (new.keys[0], new.entry[0], new.state[0]);
         self.keys.resize(m + k, fill.0);
         self.entry.resize(m + k, fill.1);
         self.state.resize(m + k, fill.2);
         let (mut i, mut w) = (m, m + k);
-        for item in new.into_iter().rev() {
-            while i > 0 && key(self.keys[i - 1]) > key(item.0) {
+        for n in (0..k).rev() {
+            let item = new.keys[n];
+            while i > 0 && key(self.keys[i - 1]) > key(item) {
                 i -= 1;
                 w -= 1;
                 self.keys[w] = self.keys[i];
@@ -92,9 +119,32 @@ impl<L: ContactLaw> ContactArray<L> {
                 self.state[w] = self.state[i];
             }
             w -= 1;
-            self.keys[w] = item.0;
-            self.entry[w] = item.1;
-            self.state[w] = item.2;
+            self.keys[w] = item;
+            self.entry[w] = new.entry[n];
+            self.state[w] = new.state[n];
+        }
+    }
+}
+
+/// `v[k] = old v[idx[k]]` for every k, in place (by cycles), so a large array is never copied;
+/// `seen` is scratch of `v`'s length.
+pub(crate) fn permute_in_place<T: Copy>(v: &mut [T], idx: &[u32], seen: &mut [bool]) {
+    seen.iter_mut().for_each(|s| *s = false);
+    for start in 0..v.len() {
+        if seen[start] {
+            continue;
+        }
+        let first = v[start];
+        let mut j = start;
+        loop {
+            seen[j] = true;
+            let src = idx[j] as usize;
+            if src == start {
+                v[j] = first;
+                break;
+            }
+            v[j] = v[src];
+            j = src;
         }
     }
 }
@@ -160,11 +210,24 @@ macro_rules! __contact_arrays {
                 match props {
                     $(
                         $(#[$cfg])*
-                        ModelProps::$variant(p) => self.$bb.push((
+                        ModelProps::$variant(p) => self.$bb.push(
                             key,
                             row,
                             $crate::contact_model::$law::new_state(p, pair),
-                        )),
+                        ),
+                    )*
+                }
+            }
+            /// Room for exactly `k` more contacts of the model of `props` than its list has
+            /// room for now (several table rows may use one model).
+            pub(crate) fn reserve_more(&mut self, props: &ModelProps, k: usize) {
+                match props {
+                    $(
+                        $(#[$cfg])*
+                        ModelProps::$variant(_) => {
+                            let a = &mut self.$bb;
+                            a.reserve_exact(a.keys.capacity() - a.len() + k);
+                        }
                     )*
                 }
             }
@@ -190,7 +253,8 @@ macro_rules! __contact_arrays {
 }
 crate::contact_model_list!(__contact_arrays!());
 
-type NewList<L> = Vec<((u32, u32), u32, <L as ContactLaw>::State)>;
+/// New contacts of one model, in the order they were found (sorted by [`ContactArray::merge`]).
+type NewList<L> = ContactArray<L>;
 
 /// Applies `$body` to every contact array in a fixed order (the ball-ball arrays in the order of
 /// [`crate::contact_model_list!`], then the ball-wall arrays), binding the array to `$arr`, a bool

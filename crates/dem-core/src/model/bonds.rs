@@ -135,12 +135,13 @@ impl Model {
                 a.retain_index(|r| keep[r]);
             }
         });
-        let mut new = Vec::with_capacity(pairs.len());
+        let mut new = ContactArray::default();
+        new.reserve_exact(pairs.len());
         for &(i, j) in pairs {
             let pair = self.pair_info(i as usize, j as usize);
             let mut s = LinearPbond::new_state(props, &pair);
             s.bond();
-            new.push(((i, j), u32::MAX, s));
+            new.push((i, j), u32::MAX, s);
         }
         let n = new.len();
         self.contacts.pbond_bb.merge(new, true);

@@ -2,6 +2,7 @@
 //! for locality, contacts created within a gap, and the preparation before a cycle.
 
 use super::*;
+use crate::contact::permute_in_place;
 
 impl Model {
     // ------------------------------------------------------------------ contact detection
@@ -123,10 +124,15 @@ impl Model {
     /// Called whenever the set of contacts changed: the CSR and output buffers follow.
     pub(crate) fn after_contacts_changed(&mut self) {
         let mesh_balls = self.mesh_contacts.balls();
+        // The old list goes before the new one is built, so the two are never alive together.
+        self.csr = Csr::default();
         self.csr = Csr::build(self.balls.len(), &self.contacts, &mesh_balls);
         let n = self.contacts.len() + mesh_balls.len();
+        // Grown to the exact count: `resize` alone would double the capacity (72 B per contact).
+        self.out.reserve_exact(n.saturating_sub(self.out.len()));
         self.out.resize(n, ContactOut::default());
         if self.params.energy_tracking {
+            self.work.reserve_exact(n.saturating_sub(self.work.len()));
             self.work.resize(n, [0.0; 2]);
         } else {
             self.work.clear();
@@ -219,36 +225,14 @@ impl Model {
 }
 
 fn resort<L: ContactLaw>(a: &mut ContactArray<L>, bb: bool) {
-    let mut idx: Vec<usize> = (0..a.len()).collect();
+    let mut idx: Vec<u32> = (0..a.len() as u32).collect();
     if bb {
-        idx.sort_by_key(|&k| sort_key(a.keys[k]));
+        idx.sort_by_key(|&k| sort_key(a.keys[k as usize]));
     } else {
-        idx.sort_by_key(|&k| a.keys[k]);
+        idx.sort_by_key(|&k| a.keys[k as usize]);
     }
     let mut seen = vec![false; idx.len()];
     permute_in_place(&mut a.keys, &idx, &mut seen);
     permute_in_place(&mut a.entry, &idx, &mut seen);
     permute_in_place(&mut a.state, &idx, &mut seen);
-}
-
-/// `v[k] = old v[idx[k]]` for every k, in place (by cycles), so a large array is never copied.
-fn permute_in_place<T: Copy>(v: &mut [T], idx: &[usize], seen: &mut [bool]) {
-    seen.iter_mut().for_each(|s| *s = false);
-    for start in 0..v.len() {
-        if seen[start] {
-            continue;
-        }
-        let first = v[start];
-        let mut j = start;
-        loop {
-            seen[j] = true;
-            let src = idx[j];
-            if src == start {
-                v[j] = first;
-                break;
-            }
-            v[j] = v[src];
-            j = src;
-        }
-    }
 }

@@ -88,13 +88,19 @@ impl Model {
 
 impl Model {
     /// New contacts for ball pairs (i, j), routed by the assignment table (no row: no contact).
-    pub(super) fn route_ball_pairs(&self, pairs: impl Iterator<Item = (u32, u32)>) -> NewContacts {
+    pub(super) fn route_ball_pairs(
+        &self,
+        pairs: impl Iterator<Item = (u32, u32)> + Clone,
+    ) -> NewContacts {
         let ng = self.groups.len();
-        let mut new = NewContacts::default();
+        let route = |(i, j): (u32, u32)| {
+            self.routes_bb
+                [self.balls.group[i as usize] as usize * ng + self.balls.group[j as usize] as usize]
+        };
+        let mut new = self.reserved(pairs.clone().map(route));
         for (i, j) in pairs {
             let (iu, ju) = (i as usize, j as usize);
-            let r =
-                self.routes_bb[self.balls.group[iu] as usize * ng + self.balls.group[ju] as usize];
+            let r = route((i, j));
             if r != NO_ROUTE {
                 new.push(
                     &self.table.rows[r as usize].props,
@@ -108,12 +114,17 @@ impl Model {
     }
 
     /// New contacts for (ball, wall) pairs, routed by the assignment table.
-    pub(super) fn route_wall_pairs(&self, pairs: impl Iterator<Item = (u32, u32)>) -> NewContacts {
+    pub(super) fn route_wall_pairs(
+        &self,
+        pairs: impl Iterator<Item = (u32, u32)> + Clone,
+    ) -> NewContacts {
         let nw = self.walls.len();
-        let mut new = NewContacts::default();
+        let route =
+            |(i, w): (u32, u32)| self.routes_bw[self.balls.group[i as usize] as usize * nw + w as usize];
+        let mut new = self.reserved(pairs.clone().map(route));
         for (i, w) in pairs {
             let iu = i as usize;
-            let r = self.routes_bw[self.balls.group[iu] as usize * nw + w as usize];
+            let r = route((i, w));
             if r != NO_ROUTE {
                 new.push(
                     &self.table.rows[r as usize].props,
@@ -121,6 +132,22 @@ impl Model {
                     r,
                     &self.wall_pair_info(iu),
                 );
+            }
+        }
+        new
+    }
+
+    /// New-contact lists with room for exactly the contacts of `routes` (one table row or
+    /// `NO_ROUTE` per pair), so that they never grow by doubling.
+    fn reserved(&self, routes: impl Iterator<Item = u32>) -> NewContacts {
+        let mut count = vec![0usize; self.table.rows.len()];
+        for r in routes.filter(|&r| r != NO_ROUTE) {
+            count[r as usize] += 1;
+        }
+        let mut new = NewContacts::default();
+        for (row, &k) in self.table.rows.iter().zip(&count) {
+            if k > 0 {
+                new.reserve_more(&row.props, k);
             }
         }
         new
