@@ -43,7 +43,6 @@ use crate::rng::Rng;
 use crate::servo::Servo;
 use crate::wall::{AreaRule, Wall, WallShape};
 use rayon::prelude::*;
-use std::collections::HashMap;
 use std::sync::Arc;
 
 mod bonds;
@@ -51,6 +50,7 @@ mod changes;
 mod clumps;
 mod cycle;
 mod history;
+mod ids;
 #[cfg(test)]
 mod index_tests;
 mod lifecycle;
@@ -127,7 +127,7 @@ pub struct Model {
     /// What must be brought up to date before the next cycle (see [`changes`](self::changes)).
     pub(crate) changes: Changes,
     // Derived (rebuilt on demand, not checkpointed).
-    pub(crate) id_index: HashMap<u64, u32>,
+    pub(crate) id_index: ids::IdIndex,
     pub(crate) routes_bb: Vec<u32>,
     pub(crate) routes_bw: Vec<u32>,
     /// The local-damping factor α of each group number (resolved from `group_damping` and the
@@ -199,7 +199,7 @@ impl Model {
             rng: Rng::new(0),
             history: crate::history::History::default(),
             changes: Changes::all(),
-            id_index: HashMap::new(),
+            id_index: ids::IdIndex::default(),
             routes_bb: Vec::new(),
             routes_bw: Vec::new(),
             damping: Vec::new(),
@@ -328,21 +328,15 @@ impl Model {
     }
 
     pub(crate) fn rebuild_id_index(&mut self) {
-        self.id_index = self
-            .balls
-            .id
-            .iter()
-            .enumerate()
-            .map(|(k, &id)| (id, k as u32))
-            .collect();
+        self.id_index = ids::IdIndex::of(&self.balls.id);
         self.rebuild_clump_index();
     }
 
     /// The dense index of a ball id.
     pub fn index_of(&self, id: u64) -> Result<usize> {
         self.id_index
-            .get(&id)
-            .map(|&k| k as usize)
+            .get(id)
+            .map(|k| k as usize)
             .ok_or_else(|| Error::NotFound {
                 kind: "ball id",
                 name: id.to_string(),
@@ -363,6 +357,7 @@ impl Model {
             s.validate(&format!("balls[{k}]"))?;
         }
         let mut ids = Vec::with_capacity(specs.len());
+        self.id_index.reserve_to(self.next_id + specs.len() as u64);
         for s in specs {
             let g = self.group_index(&s.group)?;
             let id = self.next_id;
