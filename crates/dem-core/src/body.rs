@@ -135,9 +135,10 @@ pub struct BallStore {
     pub force: Vec<Vec3>,
     /// Out-of-balance moment of the last cycle (N·m).
     pub moment: Vec<Vec3>,
-    /// Applied (external) force, constant until changed (N).
+    /// Applied (external) force, constant until changed (N). Empty while no ball was given an
+    /// applied load (every ball's is then zero; see [`BallStore::applied`]).
     pub applied_force: Vec<Vec3>,
-    /// Applied (external) moment (N·m).
+    /// Applied (external) moment (N·m); empty exactly when `applied_force` is.
     pub applied_moment: Vec<Vec3>,
     /// Radius (m).
     pub radius: Vec<f64>,
@@ -147,9 +148,11 @@ pub struct BallStore {
     pub mass: Vec<f64>,
     /// Moment of inertia 2/5 m r² (kg·m²).
     pub inertia: Vec<f64>,
-    /// Inertial mass used by the law of motion (= mass unless density scaling is on).
+    /// Inertial mass used by the law of motion (= mass unless density scaling is on). Empty while
+    /// it is `mass` for every ball (density scaling never set it; see [`BallStore::inertial`]).
     pub inertial_mass: Vec<f64>,
-    /// Inertial moment of inertia used by the law of motion.
+    /// Inertial moment of inertia used by the law of motion; empty exactly when
+    /// `inertial_mass` is (it is then `inertia`).
     pub inertial_inertia: Vec<f64>,
     /// Fixity flags.
     pub fix: Vec<Fixity>,
@@ -184,17 +187,80 @@ impl BallStore {
         self.spin.push(v3(s.spin));
         self.force.push(Vec3::zeros());
         self.moment.push(Vec3::zeros());
-        self.applied_force.push(Vec3::zeros());
-        self.applied_moment.push(Vec3::zeros());
+        if !self.applied_force.is_empty() {
+            self.applied_force.push(Vec3::zeros());
+            self.applied_moment.push(Vec3::zeros());
+        }
         self.radius.push(s.radius);
         self.density.push(s.density);
         self.mass.push(m);
         self.inertia.push(i);
-        self.inertial_mass.push(m);
-        self.inertial_inertia.push(i);
+        if !self.inertial_mass.is_empty() {
+            self.inertial_mass.push(m);
+            self.inertial_inertia.push(i);
+        }
         self.fix.push(Fixity::FREE);
         self.group.push(group);
         self.clump.push(NO_CLUMP);
+    }
+
+    /// The applied force and moment of ball `i` (zero while the columns are empty).
+    #[inline(always)]
+    pub fn applied(&self, i: usize) -> (Vec3, Vec3) {
+        if self.applied_force.is_empty() {
+            (Vec3::zeros(), Vec3::zeros())
+        } else {
+            (self.applied_force[i], self.applied_moment[i])
+        }
+    }
+    /// The inertial mass and moment of inertia of ball `i` (its mass and inertia while the
+    /// columns are empty).
+    #[inline(always)]
+    pub fn inertial(&self, i: usize) -> (f64, f64) {
+        if self.inertial_mass.is_empty() {
+            (self.mass[i], self.inertia[i])
+        } else {
+            (self.inertial_mass[i], self.inertial_inertia[i])
+        }
+    }
+    /// The inertial mass and inertia columns (`mass`, `inertia` while they are empty).
+    #[inline]
+    pub fn inertial_columns(&self) -> (&[f64], &[f64]) {
+        if self.inertial_mass.is_empty() {
+            (&self.mass, &self.inertia)
+        } else {
+            (&self.inertial_mass, &self.inertial_inertia)
+        }
+    }
+    /// Makes the applied-load columns full (zeros), to be written.
+    pub(crate) fn ensure_applied(&mut self) {
+        if self.applied_force.is_empty() && !self.is_empty() {
+            self.applied_force = vec![Vec3::zeros(); self.len()];
+            self.applied_moment = vec![Vec3::zeros(); self.len()];
+        }
+    }
+    /// Makes the inertial columns full (copies of mass and inertia), to be written.
+    pub(crate) fn ensure_inertial(&mut self) {
+        if self.inertial_mass.is_empty() && !self.is_empty() {
+            self.inertial_mass = self.mass.clone();
+            self.inertial_inertia = self.inertia.clone();
+        }
+    }
+    /// Empties the columns that hold only their defaults (applied loads all +0.0, inertial
+    /// masses and inertias bitwise equal to the masses and inertias), e.g. after a load.
+    pub(crate) fn drop_default_columns(&mut self) {
+        let zero = |v: &[Vec3]| v.iter().all(|x| x.iter().all(|c| c.to_bits() == 0));
+        if zero(&self.applied_force) && zero(&self.applied_moment) {
+            self.applied_force = Vec::new();
+            self.applied_moment = Vec::new();
+        }
+        let same = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        if same(&self.inertial_mass, &self.mass) && same(&self.inertial_inertia, &self.inertia) {
+            self.inertial_mass = Vec::new();
+            self.inertial_inertia = Vec::new();
+        }
     }
 
     /// Is ball `i` a pebble of some clump?
@@ -209,13 +275,18 @@ impl BallStore {
         let m = self.density[i] * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
         self.mass[i] = m;
         self.inertia[i] = 0.4 * m * r * r;
-        self.inertial_mass[i] = m;
-        self.inertial_inertia[i] = self.inertia[i];
+        if !self.inertial_mass.is_empty() {
+            self.inertial_mass[i] = m;
+            self.inertial_inertia[i] = self.inertia[i];
+        }
     }
 
     /// Applies a permutation: new index `k` takes old index `perm[k]`.
     pub(crate) fn permute(&mut self, perm: &[u32]) {
         fn p<T: Clone>(v: &mut Vec<T>, perm: &[u32]) {
+            if v.is_empty() {
+                return; // a column that holds only its defaults
+            }
             let n: Vec<T> = perm.iter().map(|&k| v[k as usize].clone()).collect();
             *v = n;
         }

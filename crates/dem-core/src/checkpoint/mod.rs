@@ -178,14 +178,28 @@ impl Model {
         let b = &self.balls;
         let bg = g.create_group("balls")?;
         bg.new_dataset_builder().with_data(&b.id).create("id")?;
+        // Columns that hold only their defaults are kept empty in memory and written in full
+        // (the format does not change).
+        let zeros = || vec![Vec3::zeros(); b.len()];
+        let (af, am) = if b.applied_force.is_empty() {
+            (zeros(), zeros())
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        let (af, am) = if b.applied_force.is_empty() {
+            (&af, &am)
+        } else {
+            (&b.applied_force, &b.applied_moment)
+        };
+        let (im, ii) = b.inertial_columns();
         for (name, col) in [
             ("position", &b.pos),
             ("velocity", &b.vel),
             ("spin", &b.spin),
             ("force", &b.force),
             ("moment", &b.moment),
-            ("applied_force", &b.applied_force),
-            ("applied_moment", &b.applied_moment),
+            ("applied_force", af),
+            ("applied_moment", am),
             ("position_at_build", &self.detect.pos_at_build),
         ] {
             bg.new_dataset_builder()
@@ -193,15 +207,15 @@ impl Model {
                 .create(name)?;
         }
         for (name, col) in [
-            ("radius", &b.radius),
+            ("radius", &b.radius[..]),
             ("density", &b.density),
             ("mass", &b.mass),
             ("inertia", &b.inertia),
-            ("inertial_mass", &b.inertial_mass),
-            ("inertial_inertia", &b.inertial_inertia),
+            ("inertial_mass", im),
+            ("inertial_inertia", ii),
         ] {
             bg.new_dataset_builder()
-                .with_data(col.as_slice())
+                .with_data(col)
                 .create(name)?;
         }
         let fix: Vec<u8> = b.fix.iter().map(|f| f.0).collect();
@@ -379,6 +393,10 @@ impl Model {
             ("fixity", b.fix.len()),
             ("group", b.group.len()),
             ("position_at_build", m.detect.pos_at_build.len()),
+            ("applied_force", b.applied_force.len()),
+            ("applied_moment", b.applied_moment.len()),
+            ("inertial_mass", b.inertial_mass.len()),
+            ("inertial_inertia", b.inertial_inertia.len()),
         ] {
             if len != n {
                 return Err(bad(
@@ -387,6 +405,8 @@ impl Model {
                 ));
             }
         }
+        // Columns that hold only their defaults are kept empty in memory.
+        m.balls.drop_default_columns();
         let cg = g.group("contacts").map_err(&e)?;
         let mut outs: Vec<ContactOut> = Vec::new();
         let mut err: Option<Error> = None;

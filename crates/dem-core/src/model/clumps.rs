@@ -193,8 +193,10 @@ impl Model {
                 let bs = &mut self.balls;
                 bs.mass[i] = body.mass();
                 bs.inertia[i] = body.principal_inertia().x;
-                bs.inertial_mass[i] = bs.mass[i];
-                bs.inertial_inertia[i] = bs.inertia[i];
+                if !bs.inertial_mass.is_empty() {
+                    bs.inertial_mass[i] = bs.mass[i];
+                    bs.inertial_inertia[i] = bs.inertia[i];
+                }
             }
             let c = &mut self.clumps;
             c.issued += 1;
@@ -377,11 +379,12 @@ impl Model {
                 for (k, &i) in peb.iter().enumerate() {
                     let i = i as usize;
                     let d = body.pebble_position(k) - x;
-                    let fi = b.force[i] + b.applied_force[i];
+                    let (af, am) = b.applied(i);
+                    let fi = b.force[i] + af;
                     f += fi;
-                    m += b.moment[i] + b.applied_moment[i] + d.cross(&fi);
-                    fa += b.applied_force[i];
-                    ma += b.applied_moment[i] + d.cross(&b.applied_force[i]);
+                    m += b.moment[i] + am + d.cross(&fi);
+                    fa += af;
+                    ma += am + d.cross(&af);
                 }
                 let alpha = alphas[b.group[peb[0] as usize] as usize];
                 let rep = body.step(&f, &m, &g, alpha, h, dt);
@@ -439,7 +442,7 @@ impl Model {
             }
             let mut f = g * body.mass();
             for &i in self.clumps.pebble_index(c) {
-                f += b.force[i as usize] + b.applied_force[i as usize];
+                f += b.force[i as usize] + b.applied(i as usize).0;
             }
             sum += f.norm();
             free += 1;

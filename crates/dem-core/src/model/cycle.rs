@@ -315,11 +315,18 @@ impl Model {
         let (pos, vel, spin) = (&mut b.pos, &mut b.vel, &mut b.spin);
         let (force, moment) = (&mut b.force, &mut b.moment);
         let (af, am) = (&b.applied_force, &b.applied_moment);
+        let applied = !af.is_empty();
         let (csr, out) = (&self.csr, &self.out);
+        // The masses themselves while no inertial mass differs from them (the same values).
+        let (im, ii) = if b.inertial_mass.is_empty() {
+            (&b.mass, &b.inertia)
+        } else {
+            (&b.inertial_mass, &b.inertial_inertia)
+        };
         let (mass, im, ii, fix, group, clump) = (
             &b.mass,
-            &b.inertial_mass,
-            &b.inertial_inertia,
+            im,
+            ii,
             &b.fix,
             &b.group,
             &b.clump,
@@ -340,7 +347,11 @@ impl Model {
                 let (vs, ws, fs, ms) = (&mut vs[..n], &mut ws[..n], &mut fs[..n], &mut ms[..n]);
                 let rg = r0..r0 + n;
                 let sums = csr.view(out, rg.clone());
-                let (af, am) = (&af[rg.clone()], &am[rg.clone()]);
+                let (af, am) = if applied {
+                    (&af[rg.clone()], &am[rg.clone()])
+                } else {
+                    (&af[..0], &am[..0])
+                };
                 let (mass, im, ii, fix, group, clump) = (
                     &mass[rg.clone()],
                     &im[rg.clone()],
@@ -360,8 +371,15 @@ impl Model {
                         // A pebble: its clump moves it (`move_clumps`).
                         continue;
                     }
-                    let f = fc + g * mass[k] + af[k];
-                    let m = mc + am[k];
+                    // Zero applied loads are added all the same (the same bits: x + 0 is not
+                    // always x, e.g. for x = −0).
+                    let (afk, amk) = if applied {
+                        (af[k], am[k])
+                    } else {
+                        (Vec3::zeros(), Vec3::zeros())
+                    };
+                    let f = fc + g * mass[k] + afk;
+                    let m = mc + amk;
                     let (v0, w0) = (vs[k], ws[k]);
                     let (dtm, dti) = (h / im[k], h / ii[k]);
                     let alpha = alphas[group[k] as usize];
@@ -385,7 +403,7 @@ impl Model {
                         let (fdx, mdw) = fx.free_parts(fd, md);
                         r.damping_work -= (fdx.dot(&(v0 + v)) + mdw.dot(&(w0 + w))) * 0.5 * h;
                         r.body_work +=
-                            (g * mass[k]).dot(&dx) + af[k].dot(&dx) + am[k].dot(&(w * dt));
+                            (g * mass[k]).dot(&dx) + afk.dot(&dx) + amk.dot(&(w * dt));
                     }
                     let p = ps[k] + dx;
                     ps[k] = p;
@@ -599,8 +617,8 @@ impl Model {
             if b.is_pebble(i) {
                 return 0.0;
             }
-            0.5 * b.inertial_mass[i] * b.vel[i].norm_squared()
-                + 0.5 * b.inertial_inertia[i] * b.spin[i].norm_squared()
+            let (im, ii) = b.inertial(i);
+            0.5 * im * b.vel[i].norm_squared() + 0.5 * ii * b.spin[i].norm_squared()
         });
         if self.clumps.is_empty() {
             balls

@@ -550,6 +550,7 @@ impl Model {
         crate::error::check_finite3("applied_force", force)?;
         crate::error::check_finite3("applied_moment", moment)?;
         let i = self.index_of(id)?;
+        self.balls.ensure_applied();
         self.balls.applied_force[i] = v3(force);
         self.balls.applied_moment[i] = v3(moment);
         Ok(())
@@ -563,6 +564,6 @@ impl Model {
         } else {
             v3(self.params.gravity) * self.balls.mass[i]
         };
-        self.balls.force[i] + weight + self.balls.applied_force[i]
+        self.balls.force[i] + weight + self.balls.applied(i).0
     }
 }

@@ -220,3 +220,37 @@ fn every_way_of_the_time_step_estimate_gives_the_same_bits() {
         assert_eq!(est(auto, sums), want, "auto {auto}, sums {sums}");
     }
 }
+
+/// Applied loads and inertial masses are stored only once set: a model without them runs the
+/// bits of one with explicit zero loads, a checkpoint writes the columns in full (the format is
+/// unchanged) and reads default ones back as empty, and set loads restart bitwise.
+#[test]
+fn default_ball_columns_stay_empty_and_checkpoint_in_full() {
+    let mut a = model();
+    let mut b = model();
+    let id = a.ball_ids()[3];
+    b.set_applied_load(id, [0.0; 3], [0.0; 3]).unwrap();
+    assert!(a.balls().applied_force.is_empty() && a.balls().inertial_mass.is_empty());
+    assert_eq!(b.balls().applied_moment.len(), b.ball_count());
+    a.cycle(300).unwrap();
+    b.cycle(300).unwrap();
+    assert_eq!(bits(&a), bits(&b));
+    let path = std::env::temp_dir().join(format!("pavegrid-cols-{}.h5", std::process::id()));
+    a.save(&path).unwrap();
+    let f = hdf5::File::open(&path).unwrap();
+    let rows = |name: &str| f.dataset(name).unwrap().shape()[0];
+    assert_eq!(rows("balls/applied_force"), a.ball_count());
+    assert_eq!(rows("balls/inertial_mass"), a.ball_count());
+    drop(f);
+    let back = Model::load(&path).unwrap();
+    assert!(back.balls().applied_force.is_empty() && back.balls().inertial_mass.is_empty());
+    a.set_applied_load(id, [0.0, 0.0, -1e-3], [1e-6, 0.0, 0.0])
+        .unwrap();
+    a.save(&path).unwrap();
+    let mut back = Model::load(&path).unwrap();
+    std::fs::remove_file(&path).ok();
+    assert_eq!(back.balls().applied_force, a.balls().applied_force);
+    a.cycle(100).unwrap();
+    back.cycle(100).unwrap();
+    assert_eq!(bits(&a), bits(&back));
+}

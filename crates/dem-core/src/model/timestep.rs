@@ -256,6 +256,7 @@ impl Model {
             let dt = self.dt;
             let s = self.params.safety_factor;
             let b = &mut self.balls;
+            b.ensure_inertial();
             for i in 0..b.len() {
                 if b.is_pebble(i) {
                     continue; // never: clumps refuse density scaling
