@@ -11,6 +11,9 @@ use rayon::prelude::*;
 
 const BALLS_PER_TASK: usize = 512;
 
+/// Tasks of [`ball_pairs`] run together before their pairs are appended (64 Ki balls).
+const TASKS_PER_WAVE: usize = 128;
+
 #[inline(always)]
 fn cell_of(x: &Vec3, inv_h: f64) -> [i64; 3] {
     [
@@ -101,29 +104,43 @@ pub(crate) fn ball_pairs(pos: &[Vec3], radius: &[f64], margin: f64) -> Vec<(u32,
     let r_max = radius.iter().cloned().fold(0.0, f64::max);
     let h = 2.0 * r_max + margin;
     let grid = SpatialHash::new(pos, h);
-    let chunks: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(BALLS_PER_TASK))
-        .into_par_iter()
-        .map(|t| {
-            let mut v = Vec::new();
-            let mut mine = Vec::new();
-            for i in t * BALLS_PER_TASK..((t + 1) * BALLS_PER_TASK).min(n) {
-                mine.clear();
-                let (xi, ri) = (pos[i], radius[i]);
-                grid.for_each_near(&xi, |j| {
-                    if j > i {
-                        let reach = ri + radius[j] + margin;
-                        if (pos[j] - xi).norm_squared() < reach * reach {
-                            mine.push(j as u32);
-                        }
+    let pairs_of = |t: usize| {
+        let mut v = Vec::new();
+        let mut mine = Vec::new();
+        for i in t * BALLS_PER_TASK..((t + 1) * BALLS_PER_TASK).min(n) {
+            mine.clear();
+            let (xi, ri) = (pos[i], radius[i]);
+            grid.for_each_near(&xi, |j| {
+                if j > i {
+                    let reach = ri + radius[j] + margin;
+                    if (pos[j] - xi).norm_squared() < reach * reach {
+                        mine.push(j as u32);
                     }
-                });
-                mine.sort_unstable();
-                v.extend(mine.iter().map(|&j| (i as u32, j)));
-            }
-            v
-        })
-        .collect();
-    chunks.concat()
+                }
+            });
+            mine.sort_unstable();
+            v.extend(mine.iter().map(|&j| (i as u32, j)));
+        }
+        v
+    };
+    // The tasks run in waves, each wave's lists appended (in task order) and freed before the
+    // next, so the per-task lists never hold a second copy of all the pairs (8 B per pair).
+    let tasks = n.div_ceil(BALLS_PER_TASK);
+    let mut out: Vec<(u32, u32)> = Vec::new();
+    for w in (0..tasks).step_by(TASKS_PER_WAVE) {
+        let end = (w + TASKS_PER_WAVE).min(tasks);
+        let wave: Vec<Vec<(u32, u32)>> = (w..end).into_par_iter().map(pairs_of).collect();
+        let k: usize = wave.iter().map(Vec::len).sum();
+        if out.capacity() - out.len() < k {
+            // Room for the rest at the pairs per task so far (+5 %), not a doubling.
+            let rest = (out.len() + k) * (tasks - end) / end;
+            out.reserve_exact(k + rest + rest / 20);
+        }
+        for v in wave {
+            out.extend_from_slice(&v);
+        }
+    }
+    out
 }
 
 /// All (ball, wall) pairs with a gap below `margin`, sorted by ball then wall.

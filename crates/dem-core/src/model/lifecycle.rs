@@ -63,13 +63,12 @@ impl Model {
             a.retain_index(|r| keep[r]);
         });
         // New contacts, routed by the assignment table.
-        let new = self.route_ball_pairs(
+        let new_bb = self.route_ball_pairs(
             cand.iter()
                 .zip(&claimed)
                 .filter(|(_, c)| !**c)
                 .map(|(p, _)| *p),
         );
-        new.merge_into(&mut self.contacts, true);
         let new = self.route_wall_pairs(
             wcand
                 .iter()
@@ -77,6 +76,9 @@ impl Model {
                 .filter(|(_, c)| !**c)
                 .map(|(p, _)| *p),
         );
+        // The candidate lists go before the arrays grow and the CSR is rebuilt.
+        drop((cand, claimed, wcand, wclaimed));
+        new_bb.merge_into(&mut self.contacts, true);
         new.merge_into(&mut self.contacts, false);
         self.detect_mesh_pairs(skin);
         self.detect.pos_at_build.clone_from(&self.balls.pos);
@@ -180,6 +182,7 @@ impl Model {
                 .map(|(p, _)| *p),
         );
         let added = new.len();
+        drop((cand, exists));
         new.merge_into(&mut self.contacts, true);
         if added > 0 {
             self.after_contacts_changed();
