@@ -214,9 +214,7 @@ impl Model {
             ("inertial_mass", im),
             ("inertial_inertia", ii),
         ] {
-            bg.new_dataset_builder()
-                .with_data(col)
-                .create(name)?;
+            bg.new_dataset_builder().with_data(col).create(name)?;
         }
         let fix: Vec<u8> = b.fix.iter().map(|f| f.0).collect();
         bg.new_dataset_builder().with_data(&fix).create("fixity")?;

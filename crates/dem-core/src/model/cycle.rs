@@ -323,14 +323,7 @@ impl Model {
         } else {
             (&b.inertial_mass, &b.inertial_inertia)
         };
-        let (mass, im, ii, fix, group, clump) = (
-            &b.mass,
-            im,
-            ii,
-            &b.fix,
-            &b.group,
-            &b.clump,
-        );
+        let (mass, im, ii, fix, group, clump) = (&b.mass, im, ii, &b.fix, &b.group, &b.clump);
         let reports: Vec<IntegrateReport> = pos
             .par_chunks_mut(BALL_CHUNK)
             .zip(vel.par_chunks_mut(BALL_CHUNK))
@@ -402,8 +395,7 @@ impl Model {
                     if ENERGY {
                         let (fdx, mdw) = fx.free_parts(fd, md);
                         r.damping_work -= (fdx.dot(&(v0 + v)) + mdw.dot(&(w0 + w))) * 0.5 * h;
-                        r.body_work +=
-                            (g * mass[k]).dot(&dx) + afk.dot(&dx) + amk.dot(&(w * dt));
+                        r.body_work += (g * mass[k]).dot(&dx) + afk.dot(&dx) + amk.dot(&(w * dt));
                     }
                     let p = ps[k] + dx;
                     ps[k] = p;

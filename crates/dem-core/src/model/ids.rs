@@ -61,7 +61,10 @@ mod tests {
     fn ids_map_to_their_dense_index() {
         let mut t = IdIndex::of(&[3, 1, 7]);
         assert_eq!((t.get(3), t.get(1), t.get(7)), (Some(0), Some(1), Some(2)));
-        assert_eq!((t.get(0), t.get(2), t.get(8), t.get(u64::MAX)), (None, None, None, None));
+        assert_eq!(
+            (t.get(0), t.get(2), t.get(8), t.get(u64::MAX)),
+            (None, None, None, None)
+        );
         assert_eq!(t[&7], 2);
         t.reserve_to(10);
         t.insert(9, 3);

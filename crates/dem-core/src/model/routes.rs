@@ -119,8 +119,9 @@ impl Model {
         pairs: impl Iterator<Item = (u32, u32)> + Clone,
     ) -> NewContacts {
         let nw = self.walls.len();
-        let route =
-            |(i, w): (u32, u32)| self.routes_bw[self.balls.group[i as usize] as usize * nw + w as usize];
+        let route = |(i, w): (u32, u32)| {
+            self.routes_bw[self.balls.group[i as usize] as usize * nw + w as usize]
+        };
         let mut new = self.reserved(pairs.clone().map(route));
         for (i, w) in pairs {
             let iu = i as usize;

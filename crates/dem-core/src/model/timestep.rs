@@ -16,6 +16,9 @@ enum Rows<'a> {
 /// A stable limit m/k (squared) and the index of the ball that sets it (`usize::MAX`: none).
 type Limit = (f64, usize);
 
+/// Every ball's diagonal stiffnesses (translational, rotational).
+type BallSums = (Vec<Vec3>, Vec<Vec3>);
+
 impl Model {
     /// Whether the estimate runs every cycle (the automatic step or density scaling, with a
     /// `timestep_interval` of 1): only then is the row table kept between estimates.
@@ -121,7 +124,7 @@ impl Model {
     /// (twice per contact, nothing kept: a fixed step's check after a rebuild needs no buffer
     /// of 72 B per contact). Without per-ball sums to return, each chunk of balls sums into a
     /// chunk-sized buffer and takes its limit straight away.
-    pub(super) fn estimate(&mut self, sums: bool) -> (Limit, Option<(Vec<Vec3>, Vec<Vec3>)>) {
+    pub(super) fn estimate(&mut self, sums: bool) -> (Limit, Option<BallSums>) {
         let table = if self.estimates_every_cycle() {
             let mut t = std::mem::take(&mut self.stiff_rows);
             self.fill_rows(&mut t);
