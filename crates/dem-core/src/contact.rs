@@ -410,7 +410,11 @@ impl<'a> ChunkKeys<'a> {
     #[inline(always)]
     #[allow(unsafe_code)]
     pub(crate) fn ends(&self, k: usize) -> (End<'a>, End<'a>) {
-        assert!(k < self.keys.len(), "contact {k} beyond the chunk's {}", self.keys.len());
+        assert!(
+            k < self.keys.len(),
+            "contact {k} beyond the chunk's {}",
+            self.keys.len()
+        );
         // SAFETY: checked just above.
         unsafe { self.ends_unchecked(k) }
     }

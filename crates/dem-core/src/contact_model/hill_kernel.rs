@@ -296,11 +296,6 @@ mod avx2 {
                 z: select(m, a.z, b.z),
             }
         }
-        #[target_feature(enable = "avx2")]
-        #[inline]
-        fn arrays(self) -> [[f64; W]; 3] {
-            [arr(self.x), arr(self.y), arr(self.z)]
-        }
     }
 
     /// [`crate::math::rotate_into_plane`] per lane.
@@ -399,13 +394,12 @@ mod avx2 {
             let trans = n2.scale(kn).add(perp.scale(ks));
             let rot1 = perp.scale(s1).add(n2.scale(kt));
             let rot2 = perp.scale(s2).add(n2.scale(kt));
-            let (t, a, b) = (trans.arrays(), rot1.arrays(), rot2.arrays());
+            let (t, a, b) = (trans.rows(), rot1.rows(), rot2.rows());
             for l in 0..W {
-                out[k + l] = StiffRow {
-                    trans: Vec3::new(t[0][l], t[1][l], t[2][l]),
-                    rot1: Vec3::new(a[0][l], a[1][l], a[2][l]),
-                    rot2: Vec3::new(b[0][l], b[1][l], b[2][l]),
-                };
+                let r = &mut out[k + l];
+                put(&mut r.trans, t[l]);
+                put(&mut r.rot1, a[l]);
+                put(&mut r.rot2, b[l]);
             }
         }
         for k in full..n {
