@@ -1,5 +1,6 @@
-"""What both peer benchmarks (`benches/peers/compare.py`, `benches/triaxial/compare.py`) ask of the
-host: load average, busy CPUs, waiting for an idle machine, and the small parsing helpers."""
+"""What the benchmarks (`benches/peers/compare.py`, `benches/triaxial/compare.py`,
+`benches/triaxial/cycle_rate.py`, `benches/py_cycle.py`) ask of the host: the CPU's name, load
+average, busy CPUs, waiting for an idle machine, and the small parsing helpers."""
 
 from __future__ import annotations
 
@@ -11,6 +12,18 @@ from pathlib import Path
 
 # A run starts once fewer than this many CPUs are busy with other work (or `--wait-idle` ran out).
 IDLE_BUSY = 0.1
+
+
+def cpu_name() -> str | None:
+    """The CPU's model name from /proc/cpuinfo, or None where it does not say."""
+    try:
+        return next(
+            ln.split(":", 1)[1].strip()
+            for ln in Path("/proc/cpuinfo").read_text().splitlines()
+            if ln.startswith("model name")
+        )
+    except (OSError, StopIteration):
+        return None
 
 
 def loadavg() -> list[float]:

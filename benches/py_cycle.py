@@ -13,18 +13,14 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py" / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import bench_host  # noqa: E402
 from scenes import two_grains  # noqa: E402
 
 
 def cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return "unknown CPU"
+    return bench_host.cpu_name() or "unknown CPU"
 
 
 def per_call(threads: int | None, calls: int) -> list[float]:

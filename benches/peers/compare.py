@@ -41,7 +41,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from bench_host import IDLE_BUSY, cpu_ticks, kv, loadavg, median, wait_idle  # noqa: E402
+from bench_host import IDLE_BUSY, cpu_name, cpu_ticks, kv, loadavg, median, wait_idle  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import tile_packing  # noqa: E402
@@ -575,15 +575,7 @@ def targets(
 
 
 def machine_header(args: argparse.Namespace, steps: dict[str, int]) -> list[str]:
-    cpu = ""
-    try:
-        cpu = next(
-            ln.split(":", 1)[1].strip()
-            for ln in Path("/proc/cpuinfo").read_text().splitlines()
-            if ln.startswith("model name")
-        )
-    except (OSError, StopIteration):
-        pass
+    cpu = cpu_name() or ""
     git = run(["git", "-C", str(ROOT), "describe", "--always", "--dirty"]).stdout.strip()
 
     def deb(pkg: str) -> str:  # the Debian package version (`liggghts -h` would write log.liggghts)

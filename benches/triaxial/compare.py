@@ -37,6 +37,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+import bench_host  # noqa: E402
 from bench_host import IDLE_BUSY, cpu_ticks, kv, loadavg, median, wait_idle  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -52,14 +53,7 @@ def log(msg: str) -> None:
 
 
 def cpu_name() -> str:
-    try:
-        return next(
-            ln.split(":", 1)[1].strip()
-            for ln in Path("/proc/cpuinfo").read_text().splitlines()
-            if ln.startswith("model name")
-        )
-    except (OSError, StopIteration):
-        return platform.processor() or "?"
+    return bench_host.cpu_name() or platform.processor() or "?"
 
 
 def timed(cmd: list[str], out: Path, env: dict[str, str] | None = None) -> dict[str, object]:

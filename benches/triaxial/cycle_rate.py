@@ -21,15 +21,12 @@ import tempfile
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+import bench_host  # noqa: E402
+
 
 def cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return "unknown CPU"
+    return bench_host.cpu_name() or "unknown CPU"
 
 
 def model_cycles(out: Path) -> int:
@@ -48,7 +45,7 @@ def one_run(binary: str, preset: str, threads: int) -> tuple[float, int, float]:
         out = Path(tmp) / "run"
         cmd = [binary, "triaxial", "--preset", preset, "--threads", str(threads), "--out", str(out)]
         t0 = time.perf_counter()
-        p = subprocess.run(cmd, capture_output=True, text=True)
+        p = subprocess.run(cmd, capture_output=True, text=True, check=False)
         wall = time.perf_counter() - t0
         if p.returncode != 0:
             raise SystemExit(f"{' '.join(cmd)} exited {p.returncode}:\n{p.stdout[-2000:]}\n{p.stderr[-2000:]}")
