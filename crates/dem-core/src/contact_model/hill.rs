@@ -356,12 +356,7 @@ impl ContactLaw for Hill {
         } else {
             2.0e-4 * s.r_o
         };
-        // F(0)² = 1 exactly (and x / 1 = x), so undamped contacts skip the square root.
-        let f = if s.damping_constant == 0.0 {
-            1.0
-        } else {
-            dashpot_factor(0.5 * s.damping_constant).powi(2)
-        };
+        let f = dashpot_factor(0.5 * s.damping_constant).powi(2);
         Stiffness {
             kn: 1.5 * s.kn_coef * d.sqrt() / f,
             ks: s.ks_coef * d.sqrt() / f,

@@ -164,8 +164,14 @@ pub(crate) fn coulomb_slider<const ENERGY: bool>(trial: Vec3, cap: f64, ks: f64)
     (trial * (cap / tm), slip)
 }
 
-/// F(ξ) = √(1+ξ²) − ξ of Eq. 20: the stiffness increase that accounts for dashpots.
+/// F(ξ) = √(1+ξ²) − ξ of Eq. 20: the stiffness increase that accounts for dashpots. F(0) is
+/// exactly 1 (√1 − 0), returned without the square root: undamped contacts (the grid's bonds, the
+/// vessel's linear contacts) have their stiffness rows re-evaluated every cycle.
+#[inline]
 pub(crate) fn dashpot_factor(xi: f64) -> f64 {
+    if xi == 0.0 {
+        return 1.0;
+    }
     (1.0 + xi * xi).sqrt() - xi
 }
 

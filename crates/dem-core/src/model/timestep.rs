@@ -98,22 +98,10 @@ impl Model {
     #[inline]
     fn ball_sums(&self, rows: Rows, b: usize) -> (Vec3, Vec3) {
         let (as_end1, as_end2) = self.csr.of(b);
-        let row = |g: u32| match rows {
-            Rows::Table(t) => t[g as usize],
-            Rows::Each => self.contact_row(g as usize),
-        };
-        let (mut t, mut r) = (Vec3::zeros(), Vec3::zeros());
-        for &g in as_end1 {
-            let x = row(g);
-            t += x.trans;
-            r += x.rot1;
+        match rows {
+            Rows::Table(t) => sum_rows(as_end1, as_end2, |g| &t[g as usize]),
+            Rows::Each => sum_rows(as_end1, as_end2, |g| self.contact_row(g as usize)),
         }
-        for &g in as_end2 {
-            let x = row(g);
-            t += x.trans;
-            r += x.rot2;
-        }
-        (t, r)
     }
 
     /// The stable-step estimate (see [`Self::stable_limit`]) and, when `sums` is asked for or
@@ -149,14 +137,16 @@ impl Model {
             let limit = self.stable_limit(&kt, &kr);
             (limit, Some((kt, kr)))
         } else {
+            // Each ball's limit as soon as its sums are known (no chunk-sized buffers to clear
+            // and read back): the same comparisons in the same order as `chunk_limit`.
+            // (No clumps here, so no pebble to leave to its clump.)
             let (t2, who) = self.fold_limits(|r| {
-                let mut kt = [Vec3::zeros(); CHUNK];
-                let mut kr = [Vec3::zeros(); CHUNK];
-                for (k, i) in r.clone().enumerate() {
-                    (kt[k], kr[k]) = self.ball_sums(rows, i);
+                let mut best = (f64::INFINITY, usize::MAX);
+                for i in r {
+                    let (kt, kr) = self.ball_sums(rows, i);
+                    self.ball_limit(i, &kt, &kr, &mut best);
                 }
-                let m = r.len();
-                self.chunk_limit(r, &kt[..m], &kr[..m])
+                best
             });
             ((t2.sqrt(), who), None)
         };
@@ -212,30 +202,38 @@ impl Model {
                 // Its clump's limit is taken below.
                 continue;
             }
-            let fix = b.fix[i];
-            let (mut kt_max, mut kr_max) = (0.0f64, 0.0f64);
-            for a in 0..3 {
-                if kt[a] > kt_max && !fix.translation(a) {
-                    kt_max = kt[a];
-                }
-                if kr[a] > kr_max && !fix.rotation(a) {
-                    kr_max = kr[a];
-                }
-            }
-            if kt_max > 0.0 {
-                let t2 = b.mass[i] / kt_max;
-                if t2 < best.0 {
-                    best = (t2, i);
-                }
-            }
-            if kr_max > 0.0 {
-                let t2 = b.inertia[i] / kr_max;
-                if t2 < best.0 {
-                    best = (t2, i);
-                }
-            }
+            self.ball_limit(i, kt, kr, &mut best);
         }
         best
+    }
+
+    /// Ball `i`'s limits m / max k (translation) and I / max k (rotation) over its free
+    /// components, each taken into `best` where smaller.
+    #[inline(always)]
+    fn ball_limit(&self, i: usize, kt: &Vec3, kr: &Vec3, best: &mut Limit) {
+        let b = &self.balls;
+        let fix = b.fix[i];
+        let (mut kt_max, mut kr_max) = (0.0f64, 0.0f64);
+        for a in 0..3 {
+            if kt[a] > kt_max && !fix.translation(a) {
+                kt_max = kt[a];
+            }
+            if kr[a] > kr_max && !fix.rotation(a) {
+                kr_max = kr[a];
+            }
+        }
+        if kt_max > 0.0 {
+            let t2 = b.mass[i] / kt_max;
+            if t2 < best.0 {
+                *best = (t2, i);
+            }
+        }
+        if kr_max > 0.0 {
+            let t2 = b.inertia[i] / kr_max;
+            if t2 < best.0 {
+                *best = (t2, i);
+            }
+        }
     }
 
     fn record_limit(&mut self, limit: f64, who: usize) {
@@ -329,4 +327,28 @@ impl Model {
     pub fn stable_time_step(&self) -> (f64, u64) {
         self.dt_limit
     }
+}
+
+/// A ball's diagonal stiffnesses from its CSR entries `as_end1`, `as_end2` in that order, each
+/// row from `row` (a reference into the table, read in place: a row copied whole to the stack
+/// and read back in other halves stalled on store forwarding, 63 % of `ball_sums`' samples on one
+/// load in AG_SS20's genesis; or a row evaluated where it is summed).
+#[inline(always)]
+fn sum_rows<R: std::borrow::Borrow<StiffRow>>(
+    as_end1: &[u32],
+    as_end2: &[u32],
+    row: impl Fn(u32) -> R,
+) -> (Vec3, Vec3) {
+    let (mut t, mut r) = (Vec3::zeros(), Vec3::zeros());
+    for &g in as_end1 {
+        let x = row(g);
+        t += x.borrow().trans;
+        r += x.borrow().rot1;
+    }
+    for &g in as_end2 {
+        let x = row(g);
+        t += x.borrow().trans;
+        r += x.borrow().rot2;
+    }
+    (t, r)
 }
