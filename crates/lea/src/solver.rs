@@ -193,6 +193,9 @@ impl KernelTable {
     }
 }
 
+/// Per node of a table, [a·w·J1(m a), a·w·J1(m a)/m] for one load radius a (w the node's weight).
+type LoadWeights = Vec<[f64; 2]>;
+
 /// Responses at `points` to all `loads` (superposed), default accuracy.
 ///
 /// ```
@@ -337,7 +340,7 @@ pub(crate) fn evaluate(
                 .unwrap_or(k)
         })
         .collect();
-    let tables: Vec<(i32, KernelTable, Vec<Vec<f64>>)> = keys
+    let tables: Vec<(i32, KernelTable, Vec<LoadWeights>)> = keys
         .par_iter()
         .map(|&key| {
             let members = || {
@@ -367,7 +370,10 @@ pub(crate) fn evaluate(
                         .nodes
                         .iter()
                         .zip(&table.grid.weights)
-                        .map(|(&m, &w)| w * l.radius * bessel_j0_j1(m * l.radius).1)
+                        .map(|(&m, &w)| {
+                            let aj = w * l.radius * bessel_j0_j1(m * l.radius).1;
+                            [aj, aj / m]
+                        })
                         .collect()
                 })
                 .collect();
@@ -420,30 +426,54 @@ pub(crate) fn evaluate(
             job_of[i * nl + k] = j;
         }
     }
-    // chunks of at most RADIAL_CHUNK jobs (each chunk evaluates its nodes' fields once), in parallel
-    let chunks: Vec<(usize, std::ops::Range<usize>)> = groups
-        .iter()
-        .enumerate()
-        .flat_map(|(gi, g)| {
-            (0..g.jobs.len())
-                .step_by(RADIAL_CHUNK)
-                .map(move |a| (gi, a..(a + RADIAL_CHUNK).min(g.jobs.len())))
-        })
-        .collect();
-    let sums: Vec<Vec<[f64; 6]>> = chunks
+    // Work items, in parallel: a group of more than RADIAL_CHUNK jobs in chunks of RADIAL_CHUNK jobs
+    // (each chunk evaluates its nodes' fields once); the smaller groups of one table and layer in blocks
+    // of up to FIELD_BLOCK groups, which share each node's kernel (one pass over the table for all).
+    let mut items: Vec<Vec<(usize, std::ops::Range<usize>)>> = Vec::new();
+    let mut small: Vec<usize> = Vec::new();
+    for (gi, g) in groups.iter().enumerate() {
+        if g.jobs.len() > RADIAL_CHUNK {
+            items.extend(
+                (0..g.jobs.len())
+                    .step_by(RADIAL_CHUNK)
+                    .map(|a| vec![(gi, a..(a + RADIAL_CHUNK).min(g.jobs.len()))]),
+            );
+        } else {
+            small.push(gi);
+        }
+    }
+    small.sort_by_key(|&gi| (groups[gi].key, groups[gi].loc.layer));
+    for run in small.chunk_by(|&a, &b| {
+        (groups[a].key, groups[a].loc.layer) == (groups[b].key, groups[b].loc.layer)
+    }) {
+        items.extend(run.chunks(FIELD_BLOCK).map(|c| {
+            c.iter()
+                .map(|&gi| (gi, 0..groups[gi].jobs.len()))
+                .collect::<Vec<_>>()
+        }));
+    }
+    let sums: Vec<Vec<Vec<[f64; 6]>>> = items
         .par_iter()
-        .map(|(gi, range)| {
-            let g = &groups[*gi];
-            match table_of(g.key) {
-                Some(t) => radial_sums(s, &g.loc, t, &g.jobs[range.clone()]),
-                None => vec![[0.0; 6]; range.len()],
+        .map(|item| {
+            let g0 = &groups[item[0].0];
+            match table_of(g0.key) {
+                Some(t) => {
+                    let members: Vec<(&Located, &[(f64, usize)])> = item
+                        .iter()
+                        .map(|(gi, range)| (&groups[*gi].loc, &groups[*gi].jobs[range.clone()]))
+                        .collect();
+                    radial_sums(s, g0.loc.layer, t, &members)
+                }
+                None => item.iter().map(|(_, r)| vec![[0.0; 6]; r.len()]).collect(),
             }
         })
         .collect();
-    // each group's sums in job order (its chunks come in order)
+    // each group's sums in job order (a big group's chunks come in order)
     let mut group_sums: Vec<Vec<[f64; 6]>> = vec![Vec::new(); groups.len()];
-    for ((gi, _), v) in chunks.iter().zip(sums) {
-        group_sums[*gi].extend(v);
+    for (item, v) in items.iter().zip(sums) {
+        for ((gi, _), v) in item.iter().zip(v) {
+            group_sums[*gi].extend(v);
+        }
     }
     let out = points
         .par_iter()
@@ -467,6 +497,11 @@ pub(crate) fn evaluate(
 /// design line's two depths still spread over every thread.
 const RADIAL_CHUNK: usize = 16;
 
+/// Depth groups of one table and layer whose fields are evaluated together, tile by tile of the nodes
+/// ([`radial_sums`]): each kernel is fetched once for all of them, not once per group (a table is
+/// megabytes, a group's reads of it strided).
+const FIELD_BLOCK: usize = 8;
+
 /// The points of one depth (class, layer, depth in the layer, integration limit) and their distinct
 /// radial sums: (distance r, the index of the first load with this radius), with their index.
 struct DepthGroup {
@@ -487,109 +522,160 @@ fn geometry(p: &Point, l: &CircularLoad) -> (f64, f64, f64) {
     }
 }
 
-/// The remainder integrals [w, u_r, σ_z, τ_rz, σ_r, σ_θ] (per unit pressure) at depth `loc` for each
-/// job (distance r, load-weight row): each node's kernel fields once, weighted per load-weight row
-/// (`G`), then every job's Bessel products, summed over the nodes in order (so a job's sum has the same
-/// bits whatever else is in its chunk).
+/// Nodes per tile of [`radial_sums`]' field pass (32 kernels of a layer: 6.6 kB).
+const FIELD_TILE: usize = 32;
+
+/// A node's factors of J0(mr) and J1(mr) in the sums from its fields `f` and `lw` = [a·w·J1(ma),
+/// a·w·J1(ma)/m]: a·w·J1(ma) × [W/m, U/m, S, T, P + Q, Q/m, P, 0], in the lanes (J0, J1) × 4 (one
+/// cache line a node; no division per node).
+#[inline(always)]
+fn weigh(f: [f64; 6], [aj, ajm]: [f64; 2]) -> [f64; 8] {
+    [
+        ajm * f[F_W],
+        ajm * f[F_U],
+        aj * f[F_S],
+        aj * f[F_T],
+        aj * (f[F_P] + f[F_Q]),
+        ajm * f[F_Q],
+        aj * f[F_P],
+        0.0,
+    ]
+}
+
+/// The remainder integrals [w, u_r, σ_z, τ_rz, σ_r, σ_θ] (per unit pressure) of each member (a depth
+/// in `layer` and its jobs: distance r, load-weight row), all of one table: each member's kernel
+/// fields at every node it reaches, weighted per load-weight row ([`weigh`]) as they come, tile by
+/// tile of [`FIELD_TILE`] nodes (so that a tile's kernels are fetched once for all members), then every
+/// job's Bessel products, summed over the nodes in order (so a job's sum has the same bits whatever
+/// else is in its work item).
 fn radial_sums(
     s: &Structure,
-    loc: &Located,
-    (t, load_weights): (&KernelTable, &[Vec<f64>]),
-    jobs: &[(f64, usize)],
-) -> Vec<[f64; 6]> {
-    let h = s.layers()[loc.layer].thickness;
-    let n_active = t.grid.nodes.partition_point(|&m| m <= loc.m_max);
-    let nodes = &t.grid.nodes[..n_active];
-    let fields: Vec<[f64; 6]> = nodes
+    layer: usize,
+    (t, load_weights): (&KernelTable, &[LoadWeights]),
+    members: &[(&Located, &[(f64, usize)])],
+) -> Vec<Vec<[f64; 6]>> {
+    let h = s.layers()[layer].thickness;
+    // per member: its nodes (m ≤ its limit), its load-weight rows, their weighted factors (filled in
+    // node order, tile by tile)
+    struct Member {
+        zl: f64,
+        n_active: usize,
+        rows: Vec<usize>,
+        weighted: Vec<Vec<[f64; 8]>>,
+    }
+    let mut ms: Vec<Member> = members
         .iter()
-        .enumerate()
-        .map(|(node, &m)| {
-            kernel::fields_at(&t.kernels[node * t.n_layers + loc.layer], m, loc.zl, h)
+        .map(|(loc, jobs)| {
+            let n_active = t.grid.nodes.partition_point(|&m| m <= loc.m_max);
+            let mut rows: Vec<usize> = jobs.iter().map(|j| j.1).collect();
+            rows.sort_unstable();
+            rows.dedup();
+            let weighted = rows.iter().map(|_| Vec::with_capacity(n_active)).collect();
+            Member {
+                zl: loc.zl,
+                n_active,
+                rows,
+                weighted,
+            }
         })
         .collect();
-    let mut rows: Vec<usize> = jobs.iter().map(|j| j.1).collect();
-    rows.sort_unstable();
-    rows.dedup();
-    // per row and node, the factors of J0(mr) and J1(mr) in each sum:
-    // a·w·J1(ma) × [W/m, U/m, S, T, P + Q, P, Q/m] (the last times J1(mr)/r: no division per node)
-    let weighted: Vec<Vec<[f64; 7]>> = rows
-        .iter()
-        .map(|&k| {
-            nodes
-                .iter()
-                .zip(&fields)
-                .zip(&load_weights[k][..n_active])
-                .map(|((&m, f), &aj)| {
-                    [
-                        aj * f[F_W] / m,
-                        aj * f[F_U] / m,
-                        aj * f[F_S],
-                        aj * f[F_T],
-                        aj * (f[F_P] + f[F_Q]),
-                        aj * f[F_P],
-                        aj * f[F_Q] / m,
-                    ]
+    // a tile's kernels stay in the first-level cache while every member that reaches it takes its
+    // fields from them, weighted per row as they come (with several rows, the tile's fields first)
+    let n_max = ms.iter().map(|mb| mb.n_active).max().unwrap_or(0);
+    let layer_kernels = &t.kernels[layer..];
+    for start in (0..n_max).step_by(FIELD_TILE) {
+        for mb in ms.iter_mut().filter(|mb| mb.n_active > start) {
+            let end = mb.n_active.min(start + FIELD_TILE);
+            let nodes = &t.grid.nodes[start..end];
+            let kernels = || {
+                layer_kernels[start * t.n_layers..]
+                    .iter()
+                    .step_by(t.n_layers)
+            };
+            let zl = mb.zl;
+            if let [row] = mb.rows[..] {
+                mb.weighted[0].extend(
+                    nodes
+                        .iter()
+                        .zip(kernels())
+                        .zip(&load_weights[row][start..end])
+                        .map(|((&m, k), &lw)| weigh(kernel::fields_at(k, m, zl, h), lw)),
+                );
+            } else {
+                let fields: Vec<[f64; 6]> = nodes
+                    .iter()
+                    .zip(kernels())
+                    .map(|(&m, k)| kernel::fields_at(k, m, zl, h))
+                    .collect();
+                for (w, &row) in mb.weighted.iter_mut().zip(&mb.rows) {
+                    w.extend(
+                        fields
+                            .iter()
+                            .zip(&load_weights[row][start..end])
+                            .map(|(&f, &lw)| weigh(f, lw)),
+                    );
+                }
+            }
+        }
+    }
+    ms.iter()
+        .zip(members)
+        .map(|(mb, (_, jobs))| {
+            let nodes = &t.grid.nodes[..mb.n_active];
+            jobs.iter()
+                .map(|&(r, k)| {
+                    let g = &mb.weighted[mb.rows.partition_point(|&x| x < k)];
+                    if r >= AXIS_R {
+                        sum_nodes::<false>(nodes, g, r)
+                    } else {
+                        sum_nodes::<true>(nodes, g, r)
+                    }
                 })
                 .collect()
-        })
-        .collect();
-    jobs.iter()
-        .map(|&(r, k)| {
-            let g = &weighted[rows.partition_point(|&x| x < k)];
-            if r >= AXIS_R {
-                sum_nodes::<false>(nodes, g, r)
-            } else {
-                sum_nodes::<true>(nodes, g, r)
-            }
         })
         .collect()
 }
 
 /// One job's six sums over the nodes from the weighted factors `g` (see [`radial_sums`]) at
-/// distance `r`. Off the axis, (Q/m)·J1(mr)/r = Q·J1(mr)/(mr), combined node by node as the
-/// integrand is; on it (`AXIS`, r = 0), J1(mr)/r = m·J1(mr)/(mr) → m/2. The nodes increase, so the
-/// three pieces of J0/J1 ([`BesselPieces`]) each serve one run of them, summed in node order.
+/// distance `r`. The σ_r and σ_θ sums take (Q/m)·J1(mr)/r = Q·J1(mr)/(mr) as one sum Σ (Q/m)·J1(mr)
+/// over the nodes, times 1/r at the end; on the axis (`AXIS`, r = 0), J1(mr)/r = m·J1(mr)/(mr) → m/2
+/// per node. The nodes increase, so the three pieces of J0/J1 ([`BesselPieces`]) each serve one run of
+/// them, summed in node order.
 #[inline(always)]
-fn sum_nodes<const AXIS: bool>(nodes: &[f64], g: &[[f64; 7]], r: f64) -> [f64; 6] {
+fn sum_nodes<const AXIS: bool>(nodes: &[f64], g: &[[f64; 8]], r: f64) -> [f64; 6] {
     let series_end = nodes.partition_point(|&m| m * r <= BESSEL_SERIES_TO);
     let table_end =
         series_end + nodes[series_end..].partition_point(|&m| m * r < BESSEL_ASYMPTOTIC_FROM);
     let p = BesselPieces::get();
-    let mut a = [0.0f64; 6];
+    // Σ g·(J0, J1, J0, J1, J0, J1, J0, J1) (the sixth with m·J1(mr)/(mr) on the axis)
+    let mut a = [0.0f64; 8];
     let (n, w) = (&nodes[..series_end], &g[..series_end]);
-    add_nodes::<AXIS>(&mut a, n, w, r, |m| BesselPieces::series(m * r));
+    add_nodes::<AXIS>(&mut a, n, w, |m| BesselPieces::series(m * r));
     let (n, w) = (&nodes[series_end..table_end], &g[series_end..table_end]);
     // the table takes 8·m·r as m·(8r) (the same bits, a product less per node)
     let r8 = r * BESSEL_TABLE_PER_UNIT;
-    add_nodes::<AXIS>(&mut a, n, w, r, |m| p.table_eighths(m * r8));
+    add_nodes::<AXIS>(&mut a, n, w, |m| p.table_eighths(m * r8));
     let (n, w) = (&nodes[table_end..], &g[table_end..nodes.len()]);
-    add_nodes::<AXIS>(&mut a, n, w, r, |m| p.hankel(m * r));
-    a
+    add_nodes::<AXIS>(&mut a, n, w, |m| p.hankel(m * r));
+    let q = if AXIS { a[5] } else { a[5] * (1.0 / r) };
+    [a[0], a[1], a[2], a[3], a[4] - q, a[6] + q]
 }
 
-/// Adds the nodes' terms to the six sums `a` of [`sum_nodes`], J0, J1 and J1/x of m·r from `bessel(m)`.
+/// Adds the nodes' terms to the eight sums `a` of [`sum_nodes`], J0, J1 and J1/x of m·r from `bessel(m)`.
 #[inline(always)]
 fn add_nodes<const AXIS: bool>(
-    a: &mut [f64; 6],
+    a: &mut [f64; 8],
     nodes: &[f64],
-    g: &[[f64; 7]],
-    r: f64,
+    g: &[[f64; 8]],
     bessel: impl Fn(f64) -> (f64, f64, f64),
 ) {
-    let inv_r = 1.0 / r;
     for (&m, g) in nodes.iter().zip(g) {
         let (j0, j1, j1x) = bessel(m);
-        let q = if AXIS {
-            g[6] * m * j1x
-        } else {
-            g[6] * j1 * inv_r
-        };
-        a[0] += g[0] * j0;
-        a[1] += g[1] * j1;
-        a[2] += g[2] * j0;
-        a[3] += g[3] * j1;
-        a[4] += g[4] * j0 - q;
-        a[5] += g[5] * j0 + q;
+        let jq = if AXIS { m * j1x } else { j1 };
+        let f = [j0, j1, j0, j1, j0, jq, j0, j1];
+        for ((s, gk), fk) in a.iter_mut().zip(g).zip(f) {
+            *s += gk * fk;
+        }
     }
 }
 

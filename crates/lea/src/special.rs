@@ -253,6 +253,42 @@ fn horner_lanes<const L: usize, const N: usize>(c: &[[f64; L]; N], t: f64) -> [f
     s
 }
 
+/// c₀ + c₁·t, lane by lane.
+#[inline(always)]
+fn pair<const L: usize>(c0: &[f64; L], c1: &[f64; L], t: f64) -> [f64; L] {
+    std::array::from_fn(|l| c0[l] + c1[l] * t)
+}
+
+/// L polynomials of degree 8 (or, [`estrin10`], 9) in the same t by Estrin's scheme: the coefficients
+/// paired as c₂ᵢ + c₂ᵢ₊₁·t, those paired with t², then with t⁴, the last coefficient added times t⁸, lane
+/// by lane. The dependency chain is four multiply-adds deep, not eight or nine as in Horner's rule
+/// ([`horner_lanes`]), so that the node loops, which evaluate one polynomial per node, are less bound
+/// by its latency; for |t| ≤ 1 and decreasing coefficients it rounds about as well as Horner's rule
+/// (the results differ from it in the last bit or two). `c[n][lane]` is the coefficient of tⁿ.
+#[inline(always)]
+fn estrin9<const L: usize>(c: &[[f64; L]; 9], t: f64) -> [f64; L] {
+    let t2 = t * t;
+    let t4 = t2 * t2;
+    let (q0, q1) = (pair(&c[0], &c[1], t), pair(&c[2], &c[3], t));
+    let (q2, q3) = (pair(&c[4], &c[5], t), pair(&c[6], &c[7], t));
+    let (r0, r1) = (pair(&q0, &q1, t2), pair(&q2, &q3, t2));
+    let s = pair(&r0, &r1, t4);
+    pair(&s, &c[8], t4 * t4)
+}
+
+/// [`estrin9`] for degree 9: the last pair (c₈ + c₉·t) added times t⁸.
+#[inline(always)]
+fn estrin10<const L: usize>(c: &[[f64; L]; 10], t: f64) -> [f64; L] {
+    let t2 = t * t;
+    let t4 = t2 * t2;
+    let (q0, q1) = (pair(&c[0], &c[1], t), pair(&c[2], &c[3], t));
+    let (q2, q3) = (pair(&c[4], &c[5], t), pair(&c[6], &c[7], t));
+    let q4 = pair(&c[8], &c[9], t);
+    let (r0, r1) = (pair(&q0, &q1, t2), pair(&q2, &q3, t2));
+    let s = pair(&r0, &r1, t4);
+    pair(&s, &q4, t4 * t4)
+}
+
 /// Power-series coefficients in y = x²/4, `[J0, J1/x]` lanes: J0 = Σ (−y)^k/(k!)², J1/x = ½ Σ (−y)^k/(k!(k+1)!),
 /// k < 10 (the first terms left out are below 1e-19 for |x| ≤ 1).
 const SMALL_SERIES: [[f64; 2]; 10] = {
@@ -273,7 +309,7 @@ const SMALL_SERIES: [[f64; 2]; 10] = {
 #[inline]
 fn small_series(x: f64) -> (f64, f64) {
     let y = 0.25 * x * x;
-    let [j0, j1x] = horner_lanes(&SMALL_SERIES, y);
+    let [j0, j1x] = estrin10(&SMALL_SERIES, y);
     (j0, j1x)
 }
 
@@ -328,7 +364,7 @@ impl BesselPieces {
         let kf = y - ROUND_MAGIC; // exact
         let k = (y.to_bits() & 0xffff_ffff) as usize;
         // e = 8 (x − c_k), exact
-        let [j0, j1] = horner_lanes(&self.t.fine[k], u - kf);
+        let [j0, j1] = estrin9(&self.t.fine[k], u - kf);
         (j0, j1, j1 / x)
     }
 
@@ -832,6 +868,37 @@ mod tests {
             );
         }
         assert_eq!(cosh_sinh(3.0), (3.0f64.cosh(), 3.0f64.sinh()));
+    }
+
+    #[test]
+    fn estrin_matches_horner() {
+        // the table and the series by Estrin's scheme against the same polynomials by Horner's rule:
+        // within two units of 2⁻⁵³ (J0, J1 ≤ 1)
+        let p = BesselPieces::get();
+        let (mut worst, mut worst_series): (f64, f64) = (0.0, 0.0);
+        let mut x: f64 = 1.0 + 1e-9;
+        while x < BESSEL_ASYMPTOTIC_FROM {
+            let x8 = x * FINE_PER_UNIT;
+            let u = x8 - (FINE_PER_UNIT + 0.5);
+            let y = u + ROUND_MAGIC;
+            let kf = y - ROUND_MAGIC;
+            let k = (y.to_bits() & 0xffff_ffff) as usize;
+            let h = horner_lanes(&p.t.fine[k], u - kf);
+            let (j0, j1, _) = p.table_eighths(x8);
+            worst = worst.max((j0 - h[0]).abs()).max((j1 - h[1]).abs());
+            x += 0.000_37;
+        }
+        let mut x: f64 = 0.0;
+        while x <= BESSEL_SERIES_TO {
+            let h = horner_lanes(&SMALL_SERIES, 0.25 * x * x);
+            let (j0, _, j1x) = BesselPieces::series(x);
+            worst_series = worst_series.max((j0 - h[0]).abs()).max((j1x - h[1]).abs());
+            x += 0.000_013;
+        }
+        assert!(
+            worst <= 2.3e-16 && worst_series <= 2.3e-16,
+            "{worst:e} {worst_series:e}"
+        );
     }
 
     #[test]
