@@ -474,3 +474,54 @@ fn the_clumps_scenario_settles_a_bed_of_clumps() {
     assert!(vtp.contains("Name=\"clump\""));
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// Output into a pipe closed early (`pavegrid study plan STUDY | head -1`) ends the process
+/// quietly (SIGPIPE, as other Unix tools), not with a panic and a backtrace on stderr.
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    use std::io::Read;
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::{Command, Stdio};
+    // 3000 cases, ~150 kB of plan: more than a pipe holds, so the writer meets the closed end.
+    let d = scratch("closed-pipe");
+    let seeds: Vec<String> = (1..=3000).map(|s| s.to_string()).collect();
+    let study = d.join("many.toml");
+    std::fs::write(
+        &study,
+        format!(
+            "name = \"many\"\nbase = \"ag\"\n[axes]\nseed = [{}]\n",
+            seeds.join(", ")
+        ),
+    )
+    .unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pavegrid"))
+        .args(["study", "plan", study.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 16];
+    child
+        .stdout
+        .as_mut()
+        .unwrap()
+        .read_exact(&mut first)
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away, as `head` does
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    let status = child.wait().unwrap();
+    assert!(!err.contains("panicked"), "stderr: {err}");
+    assert!(
+        status.signal() == Some(SIGPIPE) || status.success(),
+        "status {status:?}, stderr: {err}"
+    );
+}
+
+/// SIGPIPE's number on Linux, without a libc dependency in the tests.
+const SIGPIPE: i32 = 13;
