@@ -392,3 +392,25 @@ fn nchrp_nine_points_fit_the_universal_model() {
     assert!(u.fit.r_squared.is_finite());
     let _ = std::fs::remove_dir_all(d);
 }
+
+/// Every shipped study parses and plans; `size-effect` (README, issue 9) is the 24 cases it
+/// states: 2 seeds x 2 μ_CA x grid / none at 80 mm, 4 seeds x 2 μ_CA x grid / none at 120 mm, each
+/// case its own genesis (the vessel, the grid and the seed all enter the packing).
+#[test]
+fn shipped_studies_plan() {
+    for (name, text) in triaxial::study::SHIPPED {
+        let plan = StudySpec::from_toml(text, name)
+            .unwrap()
+            .plan(None)
+            .unwrap();
+        assert!(!plan.cases.is_empty(), "{name}");
+    }
+    let s = StudySpec::from_toml(
+        triaxial::study::shipped("size-effect").unwrap(),
+        "size-effect",
+    )
+    .unwrap();
+    let plan = s.plan(None).unwrap();
+    assert_eq!(plan.cases.len(), 24);
+    assert_eq!(plan.geneses().len(), 24);
+}

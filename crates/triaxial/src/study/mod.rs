@@ -35,7 +35,7 @@ pub use universal::{
 };
 
 /// The studies shipped with pavegrid, by name (the TOML files in `crates/triaxial/studies/`).
-pub const SHIPPED: [(&str, &str); 5] = [
+pub const SHIPPED: [(&str, &str); 6] = [
     ("example", include_str!("../../studies/example.toml")),
     ("demo", include_str!("../../studies/demo.toml")),
     ("table-6-7", include_str!("../../studies/table-6-7.toml")),
@@ -44,6 +44,10 @@ pub const SHIPPED: [(&str, &str); 5] = [
         include_str!("../../studies/table-6-7-small.toml"),
     ),
     ("nchrp-nine", include_str!("../../studies/nchrp-nine.toml")),
+    (
+        "size-effect",
+        include_str!("../../studies/size-effect.toml"),
+    ),
 ];
 
 /// A complete example study file (`pavegrid study example`).
