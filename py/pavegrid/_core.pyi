@@ -109,7 +109,8 @@ class SimulationError(PavegridError):
     Every instance has all of these attributes, ``None`` where they do not apply: ``test``
     (``"srt"``, ``"asm"``, ``"genesis"``, ``"triaxial"``), ``stage`` (the genesis step or test
     stage), ``detail`` (always a string: what happened), ``cycle`` (where it stopped),
-    ``cycles``, ``limit_field`` and ``limit`` (a stage that did not converge within its limit),
+    ``cycles``, ``limit_field`` and ``limit`` (a stage that did not converge within its limit, or
+    a specimen that failed at ``test.max_axial_strain``),
     ``model`` (genesis: the state it reached).
     """
 

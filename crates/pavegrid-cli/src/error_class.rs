@@ -101,7 +101,9 @@ impl Classify for triaxial::Error {
         use triaxial::Error as E;
         match self {
             E::InvalidParameter { .. } | E::Config { .. } => ErrorClass::Input,
-            E::NotConverged { .. } | E::Stopped { .. } => ErrorClass::Run,
+            E::NotConverged { .. } | E::SpecimenFailed { .. } | E::Stopped { .. } => {
+                ErrorClass::Run
+            }
             E::Engine(e) => e.class(),
             E::Grid(g) => g.class(),
             E::File { .. } => ErrorClass::File,

@@ -256,8 +256,8 @@ pub fn geogrid_to_pyerr(e: ::geogrid::Error) -> PyErr {
 /// The exception instance of a `triaxial` error: bad input (a value out of range, a file or dict that does
 /// not parse) is a `ConfigError` naming the field; a genesis step or test stage that did not reach its goal,
 /// or a run stopped by its observer, a `SimulationError` with `test` (`"genesis"` or `"triaxial"`), `stage`
-/// and `detail` (and `cycles`, `limit_field`, `limit` for one that did not converge, `cycle` for one that
-/// was stopped); the engine's and the grid's errors as dem-core's and geogrid's; a file that is not a
+/// and `detail` (and `cycles`, `limit_field`, `limit` for one that did not converge, `limit_field` and
+/// `limit` for a specimen that failed at `test.max_axial_strain`, `cycle` for one that was stopped); the engine's and the grid's errors as dem-core's and geogrid's; a file that is not a
 /// pavegrid specimen a `FileError`.
 fn build_triaxial(py: Python<'_>, e: &::triaxial::Error) -> PyResult<PyErr> {
     use ::triaxial::Error as T;
@@ -297,6 +297,21 @@ fn build_triaxial(py: Python<'_>, e: &::triaxial::Error) -> PyResult<PyErr> {
                     detail: Some(detail),
                     cycles: Some(*cycles),
                     limit_field: Some(limit_field),
+                    ..Sim::default()
+                },
+            )?;
+            err.value(py).setattr("limit", *limit)?;
+            Ok(err)
+        }
+        T::SpecimenFailed { stage, limit, .. } => {
+            let err = simulation_err(
+                py,
+                run()?,
+                msg,
+                Sim {
+                    test: Some(test_of(stage)),
+                    stage: Some(stage),
+                    limit_field: Some("test.max_axial_strain"),
                     ..Sim::default()
                 },
             )?;

@@ -45,6 +45,25 @@ pub enum Error {
         /// What was reached (wall pressures, equilibrium ratio, strain).
         detail: String,
     },
+    /// A loading leg reached `test.max_axial_strain` before its target: the specimen cannot
+    /// carry the load asked of it (a failure, not a limit to raise). The model holds the state
+    /// reached.
+    #[error(
+        "{stage}: the specimen failed: axial strain {axial_strain:.4e} reached test.max_axial_strain = {limit} at deviator stress {deviator:.4e} Pa, short of the target {target:.4e}"
+    )]
+    SpecimenFailed {
+        /// Which stage (e.g. `test cycle 1 loading`).
+        stage: String,
+        /// The axial strain reached.
+        axial_strain: f64,
+        /// The limit (`test.max_axial_strain`).
+        limit: f64,
+        /// The deviator stress when the limit was reached (Pa).
+        deviator: f64,
+        /// The leg's target: the deviator stress (Pa) of a stress-controlled cycle, the axial
+        /// strain of a strain-controlled one.
+        target: f64,
+    },
     /// The run was stopped by its observer (Ctrl-C in the CLI or Python); the model holds the
     /// state reached.
     #[error("stopped by the caller during {stage} at cycle {cycle}")]

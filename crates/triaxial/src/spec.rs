@@ -492,6 +492,13 @@ pub struct TestSpec {
     pub measure_every: u64,
     /// The most cycles of each leg and of the consolidation to the confinement (default: 5e6).
     pub max_cycles: u64,
+    /// A failure limit on the axial strain (from the start of the test), in (0, 1) (default:
+    /// none): a loading leg that reaches it before its target ends the test with
+    /// [`crate::Error::SpecimenFailed`], the point the specimen cannot carry. A stress-controlled
+    /// sequence (NCHRP 1-28A, AASHTO T 307) stops a specimen this way rather than after a cycle
+    /// count; every strain-controlled target must lie below it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_axial_strain: Option<f64>,
 }
 
 impl Default for TestSpec {
@@ -504,6 +511,7 @@ impl Default for TestSpec {
             samples_per_leg: 200,
             measure_every: 10,
             max_cycles: 5_000_000,
+            max_axial_strain: None,
         }
     }
 }
@@ -939,6 +947,18 @@ impl SpecimenSpec {
         if t.max_cycles == 0 {
             return Err(Error::invalid("test.max_cycles", 0, "must be >= 1"));
         }
+        if let Some(limit) = t.max_axial_strain {
+            check_in("test.max_axial_strain", limit, 0.0, 1.0, true, true)?;
+            for (i, c) in t.cycles.iter().enumerate() {
+                if let Some(e) = c.axial_strain.filter(|&e| e >= limit) {
+                    return Err(Error::invalid(
+                        format!("test.cycles[{i}].axial_strain"),
+                        e,
+                        format!("must be below test.max_axial_strain = {limit}"),
+                    ));
+                }
+            }
+        }
         Ok(())
     }
 }
@@ -1000,6 +1020,7 @@ ramp_fraction = 0.05
 samples_per_leg = 200
 measure_every = 10
 max_cycles = 5000000
+# max_axial_strain = 0.05        # a loading leg that reaches it fails the test (default: none)
 "#;
 
 #[cfg(test)]

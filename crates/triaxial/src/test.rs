@@ -11,6 +11,8 @@
 //!   (`axial_strain_increment`) load until ε_a has grown by the target since the cycle began.
 //! - **Stress control** (`deviator_max`, `deviator_min`): load until q reaches the maximum, then
 //!   unload until it is back to the contact stress.
+//! - **Failure** (`max_axial_strain`, optional): a loading leg that reaches this axial strain
+//!   before its target ends the test with [`Error::SpecimenFailed`].
 //! - Signs: compression positive for stresses and strains (ε_a = (H₀ − H)/H₀, ε_v = (V₀ − V)/V₀).
 //! - Per cycle: the resilient modulus M_r = (q_peak − q_end)/(ε_peak − ε_end) over the
 //!   unloading branch (the memo's "deviator stress / recoverable strain", Figure 27), the
@@ -283,6 +285,7 @@ pub fn triaxial_test_with_snapshots(
             let mut err: Option<Error> = None;
             let mut reached = false;
             let mut stopped = false;
+            let mut failed: Option<(f64, f64)> = None; // (ε_a, q) at the strain limit
             let stage = format!(
                 "test cycle {} {}",
                 ci + 1,
@@ -301,8 +304,12 @@ pub fn triaxial_test_with_snapshots(
                     (_, Some(_), _) => q <= 0.0,
                     (_, None, _) => q <= c.deviator_min.unwrap_or(0.0),
                 };
-                if done {
-                    reached = true;
+                let fail = leg == 0 && !done && t.max_axial_strain.is_some_and(|e| ea >= e);
+                if fail {
+                    failed = Some((ea, q));
+                }
+                if done || fail {
+                    reached = done;
                     for n in &names {
                         if let Err(e) = m.set_wall_velocity(n, [0.0; 3], 0.0) {
                             err = Some(e.into());
@@ -358,6 +365,15 @@ pub fn triaxial_test_with_snapshots(
                 });
             }
             legs_cycles[leg] = model.cycle_count() - start_cycles;
+            if let Some((axial_strain, deviator)) = failed {
+                return Err(Error::SpecimenFailed {
+                    stage,
+                    axial_strain,
+                    limit: t.max_axial_strain.unwrap_or(f64::NAN),
+                    deviator,
+                    target: strain_goal.or(c.deviator_max).unwrap_or(f64::NAN),
+                });
+            }
             if !reached {
                 let d = walls.dimensions(model);
                 return Err(Error::NotConverged {

@@ -96,6 +96,58 @@ fn stress_controlled_cycles_turn_at_their_deviator_stresses() {
     assert!(r.cycles[1].permanent_strain < r.cycles[0].permanent_strain);
 }
 
+/// `test.max_axial_strain`: a loading leg that reaches it before its deviator stress fails the
+/// test with `SpecimenFailed` (a run error, not an input error) naming the strain, the limit and
+/// the stress reached; validation checks the limit's range and the strain targets below it.
+#[test]
+fn a_load_the_specimen_cannot_carry_fails_at_the_strain_limit() {
+    let mut spec = small();
+    spec.test.cycles = vec![CycleSpec::stress(0.0, 50e6)];
+    spec.test.max_axial_strain = Some(2e-3);
+    let mut s = genesis(&spec, &RunOptions::default()).unwrap();
+    match triaxial_test(&mut s) {
+        Err(
+            e @ Error::SpecimenFailed {
+                axial_strain,
+                limit,
+                deviator,
+                target,
+                ..
+            },
+        ) => {
+            assert!(!e.is_config());
+            assert_eq!(limit, 2e-3);
+            assert_eq!(target, 50e6);
+            assert!((2e-3..2.1e-3).contains(&axial_strain), "{e}");
+            assert!(deviator > 0.0 && deviator < 50e6, "{e}");
+            let m = e.to_string();
+            assert!(
+                m.contains("test cycle 1 loading") && m.contains("test.max_axial_strain = 0.002"),
+                "{m}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    // Bad limits name their field.
+    for (limit, cycles, field) in [
+        (0.0, vec![CycleSpec::strain(1e-3)], "test.max_axial_strain"),
+        (1.5, vec![CycleSpec::strain(1e-3)], "test.max_axial_strain"),
+        (
+            1e-3,
+            vec![CycleSpec::strain(5e-4), CycleSpec::strain(1e-3)],
+            "test.cycles[1].axial_strain",
+        ),
+    ] {
+        let mut bad = small();
+        bad.test.max_axial_strain = Some(limit);
+        bad.test.cycles = cycles;
+        match bad.validate() {
+            Err(e) => assert!(e.is_config() && e.to_string().contains(field), "{e}"),
+            Ok(()) => panic!("accepted {limit}"),
+        }
+    }
+}
+
 #[test]
 fn strain_increment_cycles_load_by_their_amount_from_each_cycles_start() {
     // Two cycles "at 0.05 %" in both readings. From the test's start, the second cycle starts

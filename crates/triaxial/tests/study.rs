@@ -313,20 +313,20 @@ fn runs_resume_and_record_failures() {
 }
 
 /// The report's nine NCHRP 1-28A points (Table 6.3, stress-controlled; the shipped `nchrp-nine`
-/// study) on the no-grid side, and the MEPDG universal model fitted to them: k1 > 0, k2 > 0
-/// (stiffer with bulk stress), k3 ≤ 0 (softer with shear), R² printed.
+/// study: two-pebble AG clumps, 0.025 /s) on the no-grid side, and the MEPDG universal model
+/// fitted to them: k1 > 0, k2 > 0 (stiffer with bulk stress), k3 ≤ 0 (softer with shear), R²
+/// ≥ 0.9, the fitted M_r beside the DEM value at every point (printed with `--nocapture`).
 ///
-/// **Ignored: it does not pass.** Measured (session 6, 2 busy cores, 362 s): only 4 of the 9
-/// points are carried by the AG sphere material (μ = 0.4, packed at 150 kPa with μ_CA = 0, about
-/// 160 grains): its strength is q ≈ 35 / 83 / 103 kPa at σ3 = 20.7 / 69 / 138 kPa (the loading
-/// leg runs to 45 % axial strain without reaching the point), while Table 6.2's aggregate carries
-/// q/σ3 up to 7. The 4 points that run: 14.8 / 45.5 kPa at 20.7 kPa (M_r 9041 / 94.9 MPa — the
-/// first is a nearly elastic unloading over a strain of 1e-6), 48.3 kPa at 69 kPa (135.9 MPa),
-/// 96.6 kPa at 138 kPa (147.2 MPa). Spheres under-predict the strength of crushed aggregate (the
-/// report raises friction for it; clumps are issue 11). Run with `-- --ignored`.
+/// Run here: the six points the clump material carries (q/σ3 ≤ 2.2). The other three (q/σ3 =
+/// 7.2, Table 6.2's aggregate strength) fail at the study's 2 % strain limit (q = 68 of 149 kPa
+/// at σ3 = 20.7 kPa, measured with the shipped study, README), each a minute or more of cycles at
+/// 0.025 /s, so they are left to the shipped study; `a_load_the_specimen_cannot_carry_fails_at_
+/// the_strain_limit` (tests/small.rs) checks that failure. Measured (AMD EPYC, session 15): M_r
+/// 138.1 / 137.3 MPa at σ3 20.7 kPa, 276.8 / 296.0 at 69 kPa, 410.0 / 412.8 at 138 kPa; k1 1576,
+/// k2 0.70, k3 −0.49, R² 0.995; the fitted surface within 10.3 % of every point (0.0125 /s: the
+/// moduli within 1.4 % of these).
 #[test]
-#[ignore = "the AG sphere material carries 4 of the 9 NCHRP points; see the docs"]
-fn nchrp_nine_points_fit_the_universal_model() {
+fn nchrp_points_fit_the_universal_model() {
     let mut s = StudySpec::from_toml(
         triaxial::study::shipped("nchrp-nine").unwrap(),
         "nchrp-nine",
@@ -336,31 +336,22 @@ fn nchrp_nine_points_fit_the_universal_model() {
         "grid".into(),
         toml::Value::Array(vec![toml::Value::String("none".into())]),
     );
-    let plan = s.plan(None).unwrap();
+    let mut plan = s.plan(None).unwrap();
     assert_eq!(plan.cases.len(), 9);
     assert_eq!(plan.geneses().len(), 1, "the nine points share one genesis");
+    let ratio = |c: &triaxial::study::Case| {
+        c.spec.test.cycles[0].deviator_max.unwrap() / c.spec.test.confinement
+    };
+    plan.cases.retain(|c| ratio(c) < 7.0);
+    assert_eq!(plan.cases.len(), 6);
     let d = tmp("nchrp");
     let dir = StudyDir::prepare(&d, &plan).unwrap();
     let records = dir
         .run(&StudyRunOptions::default(), &|| false, &mut |_| {})
         .unwrap();
-    let done: Vec<_> = records
-        .iter()
-        .filter(|r| r.status == Status::Done)
-        .collect();
     for r in &records {
-        eprintln!(
-            "σ3 {:.1} kPa: {:?} q_peak {:.1} kPa, M_r {:.1} MPa {}",
-            r.confinement / 1e3,
-            r.status,
-            r.cycles.first().map_or(f64::NAN, |c| c.deviator_peak / 1e3),
-            r.cycles
-                .first()
-                .map_or(f64::NAN, |c| c.resilient_modulus / 1e6),
-            r.error.clone().unwrap_or_default()
-        );
+        assert_eq!(r.status, Status::Done, "{:?}", r.error);
     }
-    assert!(done.len() >= 7, "{} of 9 points done", done.len());
     let fits = triaxial::study::fit_records(&records);
     let u = fits.iter().find(|f| f.fit.model == "universal").unwrap();
     eprintln!(
@@ -375,6 +366,7 @@ fn nchrp_nine_points_fit_the_universal_model() {
             f.fit.r_squared
         ))
     );
+    assert_eq!(u.points.len(), 6);
     for p in &u.points {
         eprintln!(
             "  σ3 {:.1} kPa q {:.1} kPa: DEM {:.1} MPa, fitted {:.1} MPa",
@@ -383,13 +375,15 @@ fn nchrp_nine_points_fit_the_universal_model() {
             p[2] / 1e6,
             p[3] / 1e6
         );
+        // Every point within 15 % of the fitted surface (measured: ≤ 10.5 %, the two 20.7 kPa points either side).
+        assert!((p[3] / p[2] - 1.0).abs() < 0.15, "{p:?}");
     }
     assert!(
         u.fit.k1 > 0.0 && u.fit.k2 > 0.0 && u.fit.k3 <= 0.0,
         "{:?}",
         u.fit
     );
-    assert!(u.fit.r_squared.is_finite());
+    assert!(u.fit.r_squared >= 0.9, "{:?}", u.fit);
     let _ = std::fs::remove_dir_all(d);
 }
 

@@ -550,6 +550,7 @@ fn known_fields(path: &[&str]) -> Option<&'static [&'static str]> {
             "samples_per_leg",
             "measure_every",
             "max_cycles",
+            "max_axial_strain",
         ],
         _ => return None,
     })
