@@ -417,7 +417,8 @@ def triaxial_test(
     and at every cycle's peak and end: ``start_balls.vtp``, ``start_contacts.vtp``,
     ``cycle1_peak_balls.vtp``, ``cycle1_end_contacts.vtp``, …. GIL, Ctrl-C and
     ``progress(stage, cycles, limit)`` as :func:`genesis`; a leg that does not end within
-    ``test.max_cycles`` raises :class:`pavegrid.SimulationError`.
+    ``test.max_cycles``, or a loading leg that reaches ``test.max_axial_strain`` before its target (the
+    specimen cannot carry the load; ``limit_field`` names it), raises :class:`pavegrid.SimulationError`.
     """
     path = None if out is None else os.fspath(out)
     snap = None if snapshots is None else os.fspath(snapshots)

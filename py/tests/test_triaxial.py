@@ -291,6 +291,22 @@ def test_a_genesis_that_cannot_converge_is_a_simulation_error():
     assert len(e.value.model) > 0
 
 
+def test_a_load_the_specimen_cannot_carry_fails_at_the_strain_limit():
+    spec = small_spec().merged(
+        {"test": {"cycles": [{"deviator_max": 50e6}], "max_axial_strain": 2e-3}}
+    )
+    specimen = tx.genesis(spec)
+    with pytest.raises(pavegrid.SimulationError, match="the specimen failed") as e:
+        tx.triaxial_test(specimen)
+    assert e.value.test == "triaxial"
+    assert e.value.stage == "test cycle 1 loading"
+    assert e.value.limit_field == "test.max_axial_strain"
+    assert e.value.limit == 2e-3
+    # A strain target at or above the limit is refused before anything runs.
+    with pytest.raises(pavegrid.ConfigError, match=r"test\.cycles\[0\]\.axial_strain"):
+        tx.genesis(small_spec().merged({"test": {"max_axial_strain": 1e-3}}))
+
+
 @pytest.mark.skipif(not hasattr(signal, "pthread_kill"), reason="needs POSIX signals")
 def test_ctrl_c_stops_genesis_with_keyboard_interrupt(sigint_raises: None):
     started = threading.Event()
