@@ -257,8 +257,9 @@ pub fn geogrid_to_pyerr(e: ::geogrid::Error) -> PyErr {
 /// not parse) is a `ConfigError` naming the field; a genesis step or test stage that did not reach its goal,
 /// or a run stopped by its observer, a `SimulationError` with `test` (`"genesis"` or `"triaxial"`), `stage`
 /// and `detail` (and `cycles`, `limit_field`, `limit` for one that did not converge, `limit_field` and
-/// `limit` for a specimen that failed at `test.max_axial_strain`, `cycle` for one that was stopped); the engine's and the grid's errors as dem-core's and geogrid's; a file that is not a
-/// pavegrid specimen a `FileError`.
+/// `limit` for a specimen that failed at `test.max_axial_strain`, `cycle` for one that was stopped);
+/// the engine's and the grid's errors as dem-core's and geogrid's; a file that is not a pavegrid
+/// specimen a `FileError`.
 fn build_triaxial(py: Python<'_>, e: &::triaxial::Error) -> PyResult<PyErr> {
     use ::triaxial::Error as T;
     let msg = e.to_string();

@@ -494,9 +494,9 @@ pub struct TestSpec {
     pub max_cycles: u64,
     /// A failure limit on the axial strain (from the start of the test), in (0, 1) (default:
     /// none): a loading leg that reaches it before its target ends the test with
-    /// [`crate::Error::SpecimenFailed`], the point the specimen cannot carry. A stress-controlled
-    /// sequence (NCHRP 1-28A, AASHTO T 307) stops a specimen this way rather than after a cycle
-    /// count; every strain-controlled target must lie below it.
+    /// [`crate::Error::SpecimenFailed`], the point the specimen cannot carry (a laboratory ends a
+    /// stress-controlled sequence on a strain, AASHTO T 307 at 5 % permanent strain, rather than
+    /// after a time). Every strain-controlled target must lie below it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_axial_strain: Option<f64>,
 }
