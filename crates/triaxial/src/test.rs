@@ -285,7 +285,6 @@ pub fn triaxial_test_with_snapshots(
             let mut err: Option<Error> = None;
             let mut reached = false;
             let mut stopped = false;
-            let mut failed: Option<(f64, f64)> = None; // (ε_a, q) at the strain limit
             let stage = format!(
                 "test cycle {} {}",
                 ci + 1,
@@ -304,11 +303,17 @@ pub fn triaxial_test_with_snapshots(
                     (_, Some(_), _) => q <= 0.0,
                     (_, None, _) => q <= c.deviator_min.unwrap_or(0.0),
                 };
-                let fail = leg == 0 && !done && t.max_axial_strain.is_some_and(|e| ea >= e);
-                if fail {
-                    failed = Some((ea, q));
+                let failed = t.max_axial_strain.filter(|&e| leg == 0 && !done && ea >= e);
+                if let Some(limit) = failed {
+                    err = Some(Error::SpecimenFailed {
+                        stage: stage.clone(),
+                        axial_strain: ea,
+                        limit,
+                        deviator: q,
+                        target: strain_goal.or(c.deviator_max).unwrap_or(f64::NAN),
+                    });
                 }
-                if done || fail {
+                if done || failed.is_some() {
                     reached = done;
                     for n in &names {
                         if let Err(e) = m.set_wall_velocity(n, [0.0; 3], 0.0) {
@@ -365,15 +370,6 @@ pub fn triaxial_test_with_snapshots(
                 });
             }
             legs_cycles[leg] = model.cycle_count() - start_cycles;
-            if let Some((axial_strain, deviator)) = failed {
-                return Err(Error::SpecimenFailed {
-                    stage,
-                    axial_strain,
-                    limit: t.max_axial_strain.unwrap_or(f64::NAN),
-                    deviator,
-                    target: strain_goal.or(c.deviator_max).unwrap_or(f64::NAN),
-                });
-            }
             if !reached {
                 let d = walls.dimensions(model);
                 return Err(Error::NotConverged {
