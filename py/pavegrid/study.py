@@ -294,7 +294,9 @@ def gain(folder: str | os.PathLike[str]) -> list[Record]:
     """Gain factors at matched porosity, per condition and cycle, with bootstrap intervals (also written to
     ``gain.csv`` and ``gain.json``). Each row: ``condition``, ``cycle``, ``target``, ``porosity`` (n*),
     ``matched``, ``common_range``, ``mr_grid``, ``mr_no_grid``, ``gain``, ``gain_over_range``, ``interval``,
-    ``confidence``, ``resamples`` and the two fitted curves ``grid`` / ``no_grid``."""
+    ``bounded`` (False when in ``nonpositive_resamples`` of the resamples a refitted curve's M_r at n* was not
+    positive: the ratio passed through a pole and ``interval`` is not a confidence interval), ``confidence``,
+    ``resamples`` and the two fitted curves ``grid`` / ``no_grid``."""
     rows: list[Record] = _core.study_gain(os.fspath(folder))
     return rows
 

@@ -218,6 +218,10 @@ def test_gain_for_a_condition_and_per_season(tmp_path: Path) -> None:
     assert all(r["status"] == "done" for r in run.records), run.records
     rows = st.gain(run.folder)
     assert len(rows) == 2
+    # Whether each interval is a confidence interval travels with the row (and into gain.csv).
+    assert all(isinstance(r["bounded"], bool) and r["nonpositive_resamples"] >= 0 for r in rows)
+    assert all(r["bounded"] == (r["nonpositive_resamples"] == 0) for r in rows)
+    assert "interval_bounded,nonpositive_resamples" in (Path(run.folder) / "gain.csv").read_text()
     one = st.gain_for(run.folder, {"suction": 1e3})
     assert one["condition"]["suction"] == 1000.0
     assert one == next(r for r in rows if r["condition"]["suction"] == 1000.0)

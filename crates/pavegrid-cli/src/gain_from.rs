@@ -39,8 +39,16 @@ pub(crate) struct StudyChoice {
 }
 
 fn describe(dir: &StudyDir, folder: &Path, g: &GainRow) -> String {
+    let warning = if g.bounded {
+        String::new()
+    } else {
+        format!(
+            " (its interval is unbounded: a curve's M_r at n* ≤ 0 in {} of {} resamples, so the life interval below is not a confidence interval)",
+            g.nonpositive_resamples, g.resamples
+        )
+    };
     format!(
-        "study {:?} ({}), {} at matched porosity {:.4}",
+        "study {:?} ({}), {} at matched porosity {:.4}{warning}",
         dir.plan.study.name,
         folder.display(),
         row_text(g),

@@ -111,7 +111,7 @@ fn write_results(
                 .collect::<Vec<_>>()
                 .join(" ");
             println!(
-                "{:<40} {:>5} {:>9.3e} {:>7.4}{} {:>8.1} {:>9.1} {:>7.3} {:>8.3}-{:<8.3} {:>3}/{:<3}",
+                "{:<40} {:>5} {:>9.3e} {:>7.4}{} {:>8.1} {:>9.1} {:>7.3} {:>8.3}-{:<8.3}{} {:>3}/{:<3}",
                 cond,
                 r.cycle,
                 r.target,
@@ -122,6 +122,7 @@ fn write_results(
                 r.gain,
                 r.interval[0],
                 r.interval[1],
+                if r.bounded { " " } else { "!" },
                 r.grid.replicates,
                 r.no_grid.replicates
             );
@@ -129,6 +130,11 @@ fn write_results(
         if rows.iter().any(|r| !r.matched) {
             println!(
                 "* the two curves do not overlap in porosity: the gain is extrapolated between their mean porosities"
+            );
+        }
+        if rows.iter().any(|r| !r.bounded) {
+            println!(
+                "! unbounded: in some resamples a refitted curve's M_r at n* is not positive, so the two numbers are not a confidence interval (more seeds or a wider porosity sweep needed; nonpositive_resamples in gain.csv)"
             );
         }
     }

@@ -24,7 +24,14 @@
 //! 6. its confidence interval is a percentile bootstrap: each curve's points are resampled with
 //!    replacement within each level of the porosity axis (so a curve keeps its sweep), both
 //!    curves refitted and the ratio formed at the same n*; the generator is dem-core's
-//!    (xoshiro256**) seeded from the condition and cycle, so the interval is reproducible.
+//!    (xoshiro256**) seeded from the condition and cycle, so the interval is reproducible;
+//! 7. an interval is **unbounded** (`bounded = false`) when, in any resample, either refitted
+//!    curve's M_r at n* is not positive (`nonpositive_resamples` counts them): the ratio then
+//!    passes through a pole, its percentiles are not a confidence interval (measured on
+//!    `table-6-7-small`: a no-grid line extrapolated to n* gave −15.9 – 1.91), and the front doors
+//!    say so instead of printing the two numbers as an interval. It happens when the lines are
+//!    extrapolated (`matched = false`) from few points, and it says more seeds or a wider μ_CA sweep
+//!    are needed.
 
 use std::collections::BTreeMap;
 
@@ -140,6 +147,14 @@ pub struct GainRow {
     pub gain_over_range: [f64; 2],
     /// The bootstrap interval of the gain at n*.
     pub interval: [f64; 2],
+    /// False when the bootstrap interval is not a confidence interval: in
+    /// `nonpositive_resamples` of the resamples a refitted curve's M_r at n* was not positive, so
+    /// the ratio passed through a pole (see the module docs, item 7).
+    #[serde(default = "yes")]
+    pub bounded: bool,
+    /// Resamples in which either refitted curve's M_r at n* was ≤ 0 (or not finite).
+    #[serde(default)]
+    pub nonpositive_resamples: usize,
     /// Its confidence level.
     pub confidence: f64,
     /// Bootstrap resamples.
@@ -150,6 +165,10 @@ pub struct GainRow {
     pub grid: Curve,
     /// The no-grid curve.
     pub no_grid: Curve,
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn label(v: Option<&Value>) -> String {
@@ -228,7 +247,8 @@ pub fn gain_factors(records: &[CaseRecord], spec: &GainSpec) -> Vec<GainRow> {
                 [f64::NAN, f64::NAN]
             };
             let seed = fnv64(format!("{id}/{k}").as_bytes());
-            let interval = bootstrap(&g, &o, n_star, spec.bootstrap, spec.confidence, seed);
+            let (interval, nonpositive) =
+                bootstrap(&g, &o, n_star, spec.bootstrap, spec.confidence, seed);
             out.push(GainRow {
                 condition: cond.clone(),
                 cycle: k + 1,
@@ -241,6 +261,8 @@ pub fn gain_factors(records: &[CaseRecord], spec: &GainSpec) -> Vec<GainRow> {
                 gain,
                 gain_over_range,
                 interval,
+                bounded: nonpositive == 0,
+                nonpositive_resamples: nonpositive,
                 confidence: spec.confidence,
                 resamples: spec.bootstrap,
                 excluded,
@@ -261,7 +283,8 @@ fn fnv64(bytes: &[u8]) -> u64 {
     h
 }
 
-/// Resamples within each porosity level; returns the percentile interval of the ratio at `n`.
+/// Resamples within each porosity level; returns the percentile interval of the ratio at `n` and
+/// the number of resamples in which either curve's value at `n` was not positive.
 fn bootstrap(
     g: &[(f64, f64, String, String)],
     o: &[(f64, f64, String, String)],
@@ -269,7 +292,7 @@ fn bootstrap(
     resamples: usize,
     confidence: f64,
     seed: u64,
-) -> [f64; 2] {
+) -> ([f64; 2], usize) {
     let mut rng = dem_core::rng::Rng::new(seed);
     let strata = |p: &[(f64, f64, String, String)]| {
         let mut m: BTreeMap<&str, Vec<(f64, f64)>> = BTreeMap::new();
@@ -290,16 +313,20 @@ fn bootstrap(
         let (nbar, ybar, slope) = fit(&pts, s.len(), true);
         ybar + slope * (n - nbar)
     };
+    let mut nonpositive = 0;
     let mut ratios: Vec<f64> = (0..resamples)
         .map(|_| {
             let a = draw(&sg, &mut rng);
             let b = draw(&so, &mut rng);
+            if !(a > 0.0 && b > 0.0) {
+                nonpositive += 1;
+            }
             a / b
         })
         .filter(|r| r.is_finite())
         .collect();
     if ratios.is_empty() {
-        return [f64::NAN; 2];
+        return ([f64::NAN; 2], nonpositive);
     }
     ratios.sort_by(f64::total_cmp);
     let q = |p: f64| {
@@ -309,7 +336,7 @@ fn bootstrap(
         ratios[i] + (x - i as f64) * (ratios[j] - ratios[i])
     };
     let a = 0.5 * (1.0 - confidence);
-    [q(a), q(1.0 - a)]
+    ([q(a), q(1.0 - a)], nonpositive)
 }
 
 /// The gain rows as CSV.
@@ -332,6 +359,8 @@ pub fn gain_csv(rows: &[GainRow]) -> String {
             "gain_at_range_hi",
             "interval_lo",
             "interval_hi",
+            "interval_bounded",
+            "nonpositive_resamples",
             "confidence",
             "points_grid",
             "points_no_grid",
@@ -379,6 +408,8 @@ pub fn gain_csv(rows: &[GainRow]) -> String {
             f(r.gain_over_range[1]),
             f(r.interval[0]),
             f(r.interval[1]),
+            r.bounded.to_string(),
+            r.nonpositive_resamples.to_string(),
             f(r.confidence),
             r.grid.points.len().to_string(),
             r.no_grid.points.len().to_string(),
@@ -454,6 +485,7 @@ mod tests {
         assert!((g.gain - 1.5).abs() < 1e-12, "{}", g.gain);
         assert!((g.gain_over_range[0] - 1.5).abs() < 1e-12);
         assert!((g.interval[0] - 1.5).abs() < 1e-9 && (g.interval[1] - 1.5).abs() < 1e-9);
+        assert!(g.bounded && g.nonpositive_resamples == 0);
         assert_eq!(g.grid.levels, 3);
         assert_eq!(g.grid.replicates, 3);
         assert!((g.no_grid.slope + 1000e6).abs() < 1e-3);
@@ -504,6 +536,30 @@ mod tests {
             gain_factors(&r, &GainSpec::default())[0].interval,
             g.interval
         );
+    }
+
+    /// A no-grid line extrapolated far from its points, from two scattered points per level: some
+    /// resamples put its M_r at n* below zero, so the ratio has no bounded interval and the row
+    /// says so (the −15.9 – 1.91 row of table-6-7-small's run was of this kind).
+    #[test]
+    fn an_interval_through_a_pole_is_flagged_unbounded() {
+        let r = vec![
+            rec(false, 0.0, 1, 0.400, 100e6),
+            rec(false, 0.0, 2, 0.401, 200e6),
+            rec(false, 0.3, 1, 0.380, 100e6),
+            rec(false, 0.3, 2, 0.381, 300e6),
+            rec(true, 0.0, 1, 0.300, 150e6),
+            rec(true, 0.0, 2, 0.301, 160e6),
+        ];
+        let g = &gain_factors(&r, &GainSpec::default())[0];
+        assert!(!g.matched);
+        assert!(g.gain > 0.0, "the point estimate stays positive: {}", g.gain);
+        assert!(!g.bounded, "{:?}", g.interval);
+        let n = g.nonpositive_resamples;
+        assert!(n > 0 && n < g.resamples, "{n}");
+        let csv = gain_csv(std::slice::from_ref(g));
+        assert!(csv.lines().next().unwrap().contains("interval_bounded,nonpositive_resamples"));
+        assert!(csv.lines().nth(1).unwrap().contains(&format!(",false,{n},")));
     }
 
     /// A cycle that recovered almost nothing (its leg ended at once) is left out and counted.

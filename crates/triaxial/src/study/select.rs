@@ -247,6 +247,8 @@ mod tests {
             gain,
             gain_over_range: [gain, gain],
             interval: [gain - 0.1, gain + 0.1],
+            bounded: true,
+            nonpositive_resamples: 0,
             confidence: 0.95,
             resamples: 10,
             excluded: 0,
