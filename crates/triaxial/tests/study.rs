@@ -147,6 +147,27 @@ fn bad_studies_name_the_axis_and_the_rule() {
     assert!(s.plan(None).unwrap_err().to_string().contains("base"));
 }
 
+/// A set that is a whole specimen only with an axis (`gap` set on the dry AG base, `suction` an
+/// axis) plans; the same set with no suction anywhere is refused, naming the set and the field.
+#[test]
+fn a_set_completed_by_an_axis_plans() {
+    let text = format!("{SMALL}gap = 1e-3\n[axes]\nsuction = [1e3, 3e4]\n");
+    let plan = StudySpec::from_toml(&text, "t.toml").unwrap().plan(None).unwrap();
+    assert_eq!(plan.cases.len(), 2);
+    for (c, want) in plan.cases.iter().zip([1e3, 3e4]) {
+        let m = c.spec.moisture.as_ref().expect("moist");
+        assert_eq!((m.suction, m.gap), (want, 1e-3));
+    }
+    assert_eq!(plan.geneses().len(), 1, "suction is applied after genesis");
+    let text = format!("{SMALL}gap = 1e-3\n[axes]\nseed = [1, 2]\n");
+    let e = StudySpec::from_toml(&text, "t.toml")
+        .unwrap()
+        .plan(None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("set") && e.contains("suction"), "{e}");
+}
+
 #[test]
 fn a_folder_of_another_study_or_not_a_study_is_refused() {
     let dir = tmp("other");
@@ -255,6 +276,25 @@ fn runs_resume_and_record_failures() {
         .unwrap();
     assert_eq!(start, Some((0, 0, 8)));
     assert_eq!(again, ra);
+
+    // The same cases under a plan that names one more axis (a value the set already gives: same
+    // inputs, same keys): nothing runs, and the records carry the new plan's axes, so gain
+    // factors group the reused cases with the new ones.
+    let wider = study("seed = [1, 2]\nmu_ca = [0.0, 0.3]\nconfinement = [5e5, 1e6]\nstrain_rate = [0.2]")
+        .plan(None)
+        .unwrap();
+    let w = StudyDir::prepare(&d1, &wider).unwrap();
+    let rw = w
+        .run(&StudyRunOptions::default(), &stop, &mut |e| {
+            assert!(!matches!(e, Event::Case(_)), "a finished case ran again");
+        })
+        .unwrap();
+    for (x, y) in ra.iter().zip(&rw) {
+        assert_eq!(x.key, y.key);
+        assert_eq!(bits(x), bits(y));
+        assert_eq!(y.axes.get("strain_rate"), Some(&serde_json::json!(0.2)));
+    }
+    let _ = StudyDir::prepare(&d1, &plan).unwrap();
 
     // A case interrupted (its record gone): only it runs again, with the same bits.
     let k = &ra[3].key;
@@ -407,4 +447,14 @@ fn shipped_studies_plan() {
     let plan = s.plan(None).unwrap();
     assert_eq!(plan.cases.len(), 24);
     assert_eq!(plan.geneses().len(), 24);
+    // material-effect (README, issue 9): 2 μ_CA x 2 suctions x 4 seeds x grid / none, the
+    // suctions sharing each genesis.
+    let s = StudySpec::from_toml(
+        triaxial::study::shipped("material-effect").unwrap(),
+        "material-effect",
+    )
+    .unwrap();
+    let plan = s.plan(None).unwrap();
+    assert_eq!(plan.cases.len(), 32);
+    assert_eq!(plan.geneses().len(), 16);
 }

@@ -35,7 +35,7 @@ pub use universal::{
 };
 
 /// The studies shipped with pavegrid, by name (the TOML files in `crates/triaxial/studies/`).
-pub const SHIPPED: [(&str, &str); 6] = [
+pub const SHIPPED: [(&str, &str); 7] = [
     ("example", include_str!("../../studies/example.toml")),
     ("demo", include_str!("../../studies/demo.toml")),
     ("table-6-7", include_str!("../../studies/table-6-7.toml")),
@@ -47,6 +47,10 @@ pub const SHIPPED: [(&str, &str); 6] = [
     (
         "size-effect",
         include_str!("../../studies/size-effect.toml"),
+    ),
+    (
+        "material-effect",
+        include_str!("../../studies/material-effect.toml"),
     ),
 ];
 

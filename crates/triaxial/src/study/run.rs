@@ -621,7 +621,12 @@ impl StudyDir {
             .iter()
             .map(|c| {
                 Ok(match self.case_record(&c.key)? {
-                    Some(r) if r.status != Status::Done || self.case_file(&c.key).exists() => r,
+                    // A record written under another plan of this study (same key, so the same
+                    // inputs) is labelled with this plan's axes.
+                    Some(mut r) if r.status != Status::Done || self.case_file(&c.key).exists() => {
+                        r.axes.clone_from(&c.axes);
+                        r
+                    }
                     _ => CaseRecord::pending(c),
                 })
             })

@@ -266,11 +266,23 @@ impl StudySpec {
             let field = format!("set.{k}");
             apply(&mut base_json, &k, &toml_to_json(v), &field)?;
         }
-        let base: SpecimenSpec = from_json(base_json.clone(), "set")?;
-        base.validate().map_err(|e| prefix("set", e))?;
-
         // Blocks: the top-level axes alone, or each part's set and axes with them.
         let top = self.axis_lists()?;
+        let base = match from_json(base_json.clone(), "set") {
+            Ok(b) => b,
+            // A set that is a whole specimen only with an axis (`gap` set, `suction` an axis, on
+            // a dry base): the base shown is the set with each top-level axis' first value; every
+            // case is still read and validated on its own below.
+            Err(e) => {
+                let mut json = base_json.clone();
+                for (k, vals) in &top {
+                    apply(&mut json, k, &toml_to_json(&vals[0]), &format!("axes.{k}[0]"))?;
+                }
+                from_json(json, "set").map_err(|_| e)?
+            }
+        };
+        base.validate().map_err(|e| prefix("set", e))?;
+
         let mut blocks: Vec<(Value, AxisLists, String)> = Vec::new();
         if self.part.is_empty() {
             blocks.push((base_json.clone(), top.clone(), String::new()));
