@@ -520,9 +520,20 @@ impl StudyDir {
         if !self.case_done(key)? {
             return Ok(Pending::Case(case));
         }
-        self.case_record(key)?
+        self.labelled_record(case)?
             .map(Pending::Done)
             .ok_or_else(|| Error::invalid("case key", key, "its record vanished while reading"))
+    }
+
+    /// The record of `case`, labelled with this plan's axes: a record written under another plan
+    /// of this study (same key, so the same inputs, e.g. before an axis was added) keeps its
+    /// results and takes this plan's axis names and values, so gain factors group it with the
+    /// cases run under this plan.
+    fn labelled_record(&self, case: &Case) -> Result<Option<CaseRecord>> {
+        Ok(self.case_record(&case.key)?.map(|mut r| {
+            r.axes.clone_from(&case.axes);
+            r
+        }))
     }
 
     /// Runs one case (skipped when done): loads its genesis (running it first when it is not
@@ -620,13 +631,8 @@ impl StudyDir {
             .cases
             .iter()
             .map(|c| {
-                Ok(match self.case_record(&c.key)? {
-                    // A record written under another plan of this study (same key, so the same
-                    // inputs) is labelled with this plan's axes.
-                    Some(mut r) if r.status != Status::Done || self.case_file(&c.key).exists() => {
-                        r.axes.clone_from(&c.axes);
-                        r
-                    }
+                Ok(match self.labelled_record(c)? {
+                    Some(r) if r.status != Status::Done || self.case_file(&c.key).exists() => r,
                     _ => CaseRecord::pending(c),
                 })
             })
