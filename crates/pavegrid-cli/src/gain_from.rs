@@ -39,14 +39,10 @@ pub(crate) struct StudyChoice {
 }
 
 fn describe(dir: &StudyDir, folder: &Path, g: &GainRow) -> String {
-    let warning = if g.bounded {
-        String::new()
-    } else {
-        format!(
-            " (its interval is unbounded: a curve's M_r at n* ≤ 0 in {} of {} resamples, so the life interval below is not a confidence interval)",
-            g.nonpositive_resamples, g.resamples
-        )
-    };
+    let warning = g
+        .unbounded_reason()
+        .map(|why| format!(" (its interval is unbounded: {why}, so the life interval below is not a confidence interval)"))
+        .unwrap_or_default();
     format!(
         "study {:?} ({}), {} at matched porosity {:.4}{warning}",
         dir.plan.study.name,

@@ -90,19 +90,18 @@ pub(crate) fn gain_table(rows: &[GainRow]) -> Table {
             Cell::number(g.mr_grid / 1e6, 1),
             Cell::number(g.mr_no_grid / 1e6, 1),
             Cell::number(g.gain, 3),
-            if g.bounded {
-                Cell::new(format!(
+            match g.unbounded_reason() {
+                None => Cell::new(format!(
                     "{:.3} – {:.3} ({:.0} %)",
                     g.interval[0],
                     g.interval[1],
                     100.0 * g.confidence
+                )),
+                Some(why) => Cell::new(format!(
+                    "unbounded: {why} (percentiles {:.3} – {:.3})",
+                    g.interval[0], g.interval[1]
                 ))
-            } else {
-                Cell::new(format!(
-                    "unbounded: a curve's M_r at n* ≤ 0 in {} of {} resamples (percentiles {:.3} – {:.3})",
-                    g.nonpositive_resamples, g.resamples, g.interval[0], g.interval[1]
-                ))
-                .with_status(crate::html::Status::passed(false))
+                .with_status(crate::html::Status::passed(false)),
             },
             Cell::new(format!(
                 "{} / {}",

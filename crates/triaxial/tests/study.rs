@@ -152,7 +152,10 @@ fn bad_studies_name_the_axis_and_the_rule() {
 #[test]
 fn a_set_completed_by_an_axis_plans() {
     let text = format!("{SMALL}gap = 1e-3\n[axes]\nsuction = [1e3, 3e4]\n");
-    let plan = StudySpec::from_toml(&text, "t.toml").unwrap().plan(None).unwrap();
+    let plan = StudySpec::from_toml(&text, "t.toml")
+        .unwrap()
+        .plan(None)
+        .unwrap();
     assert_eq!(plan.cases.len(), 2);
     for (c, want) in plan.cases.iter().zip([1e3, 3e4]) {
         let m = c.spec.moisture.as_ref().expect("moist");
@@ -280,9 +283,10 @@ fn runs_resume_and_record_failures() {
     // The same cases under a plan that names one more axis (a value the set already gives: same
     // inputs, same keys): nothing runs, and the records carry the new plan's axes, so gain
     // factors group the reused cases with the new ones.
-    let wider = study("seed = [1, 2]\nmu_ca = [0.0, 0.3]\nconfinement = [5e5, 1e6]\nstrain_rate = [0.2]")
-        .plan(None)
-        .unwrap();
+    let wider =
+        study("seed = [1, 2]\nmu_ca = [0.0, 0.3]\nconfinement = [5e5, 1e6]\nstrain_rate = [0.2]")
+            .plan(None)
+            .unwrap();
     let w = StudyDir::prepare(&d1, &wider).unwrap();
     let rw = w
         .run(&StudyRunOptions::default(), &stop, &mut |e| {

@@ -171,6 +171,19 @@ fn yes() -> bool {
     true
 }
 
+impl GainRow {
+    /// Why the interval is not a confidence interval ("a curve's M_r at n* ≤ 0 in K of N
+    /// resamples"), `None` when it is bounded: the one wording the front doors give.
+    pub fn unbounded_reason(&self) -> Option<String> {
+        (!self.bounded).then(|| {
+            format!(
+                "a curve's M_r at n* ≤ 0 in {} of {} resamples",
+                self.nonpositive_resamples, self.resamples
+            )
+        })
+    }
+}
+
 fn label(v: Option<&Value>) -> String {
     v.map(|v| v.to_string()).unwrap_or_default()
 }
@@ -485,7 +498,7 @@ mod tests {
         assert!((g.gain - 1.5).abs() < 1e-12, "{}", g.gain);
         assert!((g.gain_over_range[0] - 1.5).abs() < 1e-12);
         assert!((g.interval[0] - 1.5).abs() < 1e-9 && (g.interval[1] - 1.5).abs() < 1e-9);
-        assert!(g.bounded && g.nonpositive_resamples == 0);
+        assert!(g.bounded && g.nonpositive_resamples == 0 && g.unbounded_reason().is_none());
         assert_eq!(g.grid.levels, 3);
         assert_eq!(g.grid.replicates, 3);
         assert!((g.no_grid.slope + 1000e6).abs() < 1e-3);
@@ -553,13 +566,34 @@ mod tests {
         ];
         let g = &gain_factors(&r, &GainSpec::default())[0];
         assert!(!g.matched);
-        assert!(g.gain > 0.0, "the point estimate stays positive: {}", g.gain);
+        assert!(
+            g.gain > 0.0,
+            "the point estimate stays positive: {}",
+            g.gain
+        );
         assert!(!g.bounded, "{:?}", g.interval);
         let n = g.nonpositive_resamples;
         assert!(n > 0 && n < g.resamples, "{n}");
+        assert_eq!(
+            g.unbounded_reason().unwrap(),
+            format!(
+                "a curve's M_r at n* ≤ 0 in {n} of {} resamples",
+                g.resamples
+            )
+        );
         let csv = gain_csv(std::slice::from_ref(g));
-        assert!(csv.lines().next().unwrap().contains("interval_bounded,nonpositive_resamples"));
-        assert!(csv.lines().nth(1).unwrap().contains(&format!(",false,{n},")));
+        assert!(
+            csv.lines()
+                .next()
+                .unwrap()
+                .contains("interval_bounded,nonpositive_resamples")
+        );
+        assert!(
+            csv.lines()
+                .nth(1)
+                .unwrap()
+                .contains(&format!(",false,{n},"))
+        );
     }
 
     /// A cycle that recovered almost nothing (its leg ended at once) is left out and counted.

@@ -276,7 +276,12 @@ impl StudySpec {
             Err(e) => {
                 let mut json = base_json.clone();
                 for (k, vals) in &top {
-                    apply(&mut json, k, &toml_to_json(&vals[0]), &format!("axes.{k}[0]"))?;
+                    apply(
+                        &mut json,
+                        k,
+                        &toml_to_json(&vals[0]),
+                        &format!("axes.{k}[0]"),
+                    )?;
                 }
                 from_json(json, "set").map_err(|_| e)?
             }
