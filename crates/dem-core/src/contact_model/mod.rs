@@ -20,10 +20,15 @@
 
 pub mod hill;
 pub(crate) mod hill_kernel;
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod lanes;
 pub mod linear;
 pub mod pbond;
+pub(crate) mod pbond_kernel;
 #[cfg(test)]
 pub(crate) mod spring;
+#[cfg(test)]
+pub(crate) mod test_bits;
 
 use crate::error::{Error, Result};
 use crate::math::{Vec3, dot3};

@@ -147,6 +147,34 @@ impl LinearPbondState {
     pub fn polar(&self) -> f64 {
         0.5 * std::f64::consts::PI * self.radius.powi(4)
     }
+    /// The strength check of an intact bond after its increments (A, I, J as [`Self::area`],
+    /// [`Self::inertia`], [`Self::polar`]): where σ̄ > σ̄_c (tension) or τ̄ > c̄ − σ̄_n tan φ̄
+    /// (shear) the bond breaks, its forces and moments are cleared, and `true` is returned.
+    /// Without a finite strength nothing breaks. (Shared by the scalar law and the four-lane
+    /// kernel, so both break the same bonds.)
+    #[inline(always)]
+    pub(crate) fn breaks(&mut self, a: f64, i: f64, j: f64) -> bool {
+        if !(self.tensile_strength.is_finite() || self.cohesion.is_finite()) {
+            return false;
+        }
+        let r = self.radius;
+        let sigma = self.fn_b / a + self.moment_contribution * self.mb_b.norm() * r / i;
+        let tau = self.fs_b.norm() / a + self.moment_contribution * self.mt_b.abs() * r / j;
+        let tau_c = self.cohesion - self.fn_b / a * self.tan_phi;
+        if sigma > self.tensile_strength {
+            self.bond = BondState::BrokenTension;
+        } else if tau > tau_c {
+            self.bond = BondState::BrokenShear;
+        }
+        if self.bond == BondState::Bonded {
+            return false;
+        }
+        self.fn_b = 0.0;
+        self.fs_b = Vec3::zeros();
+        self.mt_b = 0.0;
+        self.mb_b = Vec3::zeros();
+        true
+    }
     /// Installs an intact, stress-free bond.
     pub fn bond(&mut self) {
         self.bond = BondState::Bonded;
@@ -274,23 +302,8 @@ impl ContactLaw for LinearPbond {
         s.fs_b = rotate_into_plane(&s.fs_b, &n) - vs * (s.ks * a * k.dt);
         s.mt_b -= s.ks * j * wt * k.dt;
         s.mb_b = rotate_into_plane(&s.mb_b, &n) - wb * (s.kn * i * k.dt);
-        if s.tensile_strength.is_finite() || s.cohesion.is_finite() {
-            let r = s.radius;
-            let sigma = s.fn_b / a + s.moment_contribution * s.mb_b.norm() * r / i;
-            let tau = s.fs_b.norm() / a + s.moment_contribution * s.mt_b.abs() * r / j;
-            let tau_c = s.cohesion - s.fn_b / a * s.tan_phi;
-            if sigma > s.tensile_strength {
-                s.bond = BondState::BrokenTension;
-            } else if tau > tau_c {
-                s.bond = BondState::BrokenShear;
-            }
-            if s.bond != BondState::Bonded {
-                s.fn_b = 0.0;
-                s.fs_b = Vec3::zeros();
-                s.mt_b = 0.0;
-                s.mb_b = Vec3::zeros();
-                return out;
-            }
+        if s.breaks(a, i, j) {
+            return out;
         }
         out.force += -n * s.fn_b + s.fs_b;
         out.moment = n * s.mt_b + s.mb_b;
@@ -385,13 +398,7 @@ impl ContactLaw for LinearPbond {
     }
 }
 
-/// The scalar kernels; a bonded contact's overlap is not checked (grid balls overlap by
-/// construction).
-impl crate::contact::ContactKernel for LinearPbond {
-    fn check_overlap(s: &LinearPbondState) -> bool {
-        s.bond != BondState::Bonded
-    }
-}
+// The kernels (`ContactKernel`) are in `pbond_kernel.rs`.
 
 #[cfg(test)]
 mod tests {
