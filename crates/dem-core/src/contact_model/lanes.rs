@@ -2,9 +2,6 @@
 //! (`hill_kernel.rs`, `pbond_kernel.rs`): each operation is the scalar one of `crate::math`
 //! per lane, in the same order (no fused multiply-add), so the lanes give the scalar bits.
 
-// The lane helpers are used by both kernels; each may use a different subset.
-#![allow(dead_code)]
-
 use crate::math::Vec3;
 use std::arch::x86_64::*;
 
@@ -42,6 +39,12 @@ pub(crate) fn splat(x: f64) -> F {
 #[inline]
 pub(crate) fn neg(a: F) -> F {
     _mm256_xor_pd(a, _mm256_set1_pd(-0.0))
+}
+/// |a| (clears the sign bit, as `f64::abs` does).
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(crate) fn abs(a: F) -> F {
+    _mm256_andnot_pd(_mm256_set1_pd(-0.0), a)
 }
 /// Per lane `if m { a } else { b }` (m: all-ones or all-zeros lanes from a comparison).
 #[target_feature(enable = "avx2")]

@@ -2,8 +2,9 @@
 //!
 //! A geogrid is a lattice of bonded balls: its bonds are the largest contact array of a grid
 //! specimen and every one of them is evaluated every cycle (a bond is never open). One at a time
-//! each is a chain of scalar operations on 3-vectors with four square roots and three divisions
-//! (the contact normal, two history rotations, the linear part's); here four bonds run side by
+//! each is a chain of scalar operations on 3-vectors with a square root and a division for the
+//! contact normal and for each of the bond's two history rotations (more where the linear part
+//! has a history, slides or is damped, and for a bond with a strength); here four bonds run side by
 //! side in the lanes of AVX2 registers ([`crate::contact_model::lanes`]). The lanes perform
 //! exactly the operations of the scalar path ([`crate::contact::scalar_chunk_bb`] with
 //! [`LinearPbond::force`]) in the same order, branches as blends, so the results are the same
@@ -68,8 +69,7 @@ mod avx2 {
     use crate::contact_model::lanes::*;
     use std::arch::x86_64::*;
 
-    /// Contacts per block of the two passes (the ends read by the first are still in L1 for the
-    /// second).
+    /// Contacts per block of the two passes: the length of the queue of intact bonds.
     const BLOCK: usize = 128;
 
     /// [`super::pbond_chunk_bb`] with AVX2.
@@ -309,7 +309,7 @@ mod avx2 {
         let inf = splat(f64::INFINITY);
         let tensile = of!(tensile_strength);
         let cohesion = of!(cohesion);
-        let finite = |x: F| _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_andnot_pd(splat(-0.0), x), inf);
+        let finite = |x: F| _mm256_cmp_pd::<_CMP_LT_OQ>(abs(x), inf);
         let strong = _mm256_or_pd(finite(tensile), finite(cohesion));
         // (No strength in any lane, as in a grid's bonds: nothing to compute.)
         let breaking = if _mm256_movemask_pd(strong) == 0 {
@@ -327,10 +327,7 @@ mod avx2 {
             );
             let tau = _mm256_add_pd(
                 _mm256_div_pd(_mm256_sqrt_pd(fs_b.dot(fs_b)), area),
-                _mm256_div_pd(
-                    _mm256_mul_pd(_mm256_mul_pd(beta, _mm256_andnot_pd(splat(-0.0), mt_b)), rb),
-                    polar,
-                ),
+                _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(beta, abs(mt_b)), rb), polar),
             );
             let tau_c = _mm256_sub_pd(cohesion, _mm256_mul_pd(sn, of!(tan_phi)));
             let breaking = _mm256_and_pd(
